@@ -1,0 +1,191 @@
+"""The main job: start the whole graph, play a scenario, stop cleanly, summarise.
+
+    scripts/run_hil.sh [--scenario default|short|FILE] [--clock-mode lockstep|realtime] [--run-dir DIR]
+
+Each node is its own process (nodes/launch/supervisor.py). The CAN side uses socketcan vcan0
+when the host has it, otherwise the embedded default bus (python-can-remote on 127.0.0.1).
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import signal
+import sys
+import time
+from datetime import datetime
+from pathlib import Path
+
+import yaml
+
+from nodes.common.ros_env import apply_process_defaults
+from nodes.driver.scenario import ScenarioError, load_scenario
+from nodes.launch.supervisor import Supervisor
+
+ROOT = Path(__file__).resolve().parents[2]
+# name -> (module, lockstep participant?)
+GRAPH = {
+    "monitor": ("nodes.monitor.node", False),
+    "can_bridge": ("can_bridge.node", False),
+    "plant": ("nodes.plant.node", False),
+    "clutch": ("nodes.clutch.node", True),
+    "shift": ("nodes.shift.node", True),
+    "driver": ("nodes.driver.node", True),
+}
+
+
+def available_nodes() -> dict[str, str]:
+    """The graph's nodes whose modules exist in this checkout (the graph grows with the issues)."""
+    found = {}
+    for name, (module, _) in GRAPH.items():
+        if (ROOT / Path(*module.split("."))).with_suffix(".py").exists():
+            found[name] = module
+    return found
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(prog="run_hil", description=__doc__.splitlines()[0])
+    parser.add_argument("--scenario", default="default", help="bundled scenario name or a YAML file (default: default)")
+    parser.add_argument("--clock-mode", choices=("lockstep", "realtime"), default="lockstep")
+    parser.add_argument("--run-dir", type=Path, help="output folder (default: runs/<time>-<scenario>)")
+    parser.add_argument("--timeout-s", type=float, default=0.0, help="wall-clock limit (default: 3 x duration + 120 s)")
+    parser.add_argument("-i", "--interface", help="python-can interface for the CAN bridge (default: vcan0 or embedded)")
+    parser.add_argument("-c", "--channel", help="python-can channel for the CAN bridge")
+    parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    return parser.parse_args(argv)
+
+
+def choose_can(args: argparse.Namespace, supervisor: Supervisor, run_dir: Path, python: str) -> tuple[str, str] | None:
+    """(interface, channel) for the bridge; starts the embedded bus server when needed."""
+    if args.interface:
+        return args.interface, args.channel or ""
+    if Path("/sys/class/net/vcan0").exists():
+        print("run_hil: CAN on socketcan vcan0")
+        return "socketcan", "vcan0"
+    port_file = run_dir / "can_bus.port"
+    supervisor.start("can_bus", [python, "-m", "can_bridge.embedded_bus", "--port-file", str(port_file)],
+                     run_dir / "logs" / "can_bus.log")
+    deadline = time.monotonic() + 20.0
+    while time.monotonic() < deadline:
+        if port_file.exists() and port_file.read_text().strip():
+            url = f"ws://127.0.0.1:{port_file.read_text().strip()}/"
+            print(f"run_hil: no vcan0 on this machine: CAN on the embedded default bus (python-can-remote, {url})")
+            return "remote", url
+        if supervisor.poll():
+            break
+        time.sleep(0.05)
+    raise RuntimeError("the embedded CAN bus server did not come up; see " + str(run_dir / "logs" / "can_bus.log"))
+
+
+def write_params(run_dir: Path, args: argparse.Namespace, nodes: dict[str, str], can: tuple[str, str] | None) -> Path:
+    participants = [n for n in nodes if GRAPH[n][1]]
+    params = {
+        "/plant": {"ros__parameters": {"clock_mode": args.clock_mode, "lockstep_participants": participants}},
+        "/driver": {"ros__parameters": {"clock_mode": args.clock_mode, "scenario": str(args.scenario)}},
+        "/monitor": {"ros__parameters": {"run_dir": str(run_dir)}},
+        "/clutch": {"ros__parameters": {"clock_mode": args.clock_mode}},
+        "/shift": {"ros__parameters": {"clock_mode": args.clock_mode}},
+    }
+    if can is not None:
+        params["/can_bridge"] = {"ros__parameters": {"interface": can[0], "channel": can[1]}}
+    if args.clock_mode == "lockstep":
+        for name in ("driver", "monitor", "clutch", "shift", "can_bridge"):
+            params.setdefault(f"/{name}", {"ros__parameters": {}})["ros__parameters"]["use_sim_time"] = True
+    params = {k: v for k, v in params.items() if k.strip("/") in nodes}
+    path = run_dir / "params.yaml"
+    path.write_text(yaml.safe_dump(params, sort_keys=False), encoding="utf-8")
+    return path
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    discovery = apply_process_defaults()
+    try:
+        scenario = load_scenario(args.scenario)
+    except ScenarioError as error:
+        print(f"run_hil: {error}", file=sys.stderr)
+        return 2
+    run_dir = args.run_dir or ROOT / "runs" / f"{datetime.now():%Y%m%d-%H%M%S}-{scenario.name}"
+    run_dir = run_dir.resolve()
+    (run_dir / "logs").mkdir(parents=True, exist_ok=True)
+    env = dict(os.environ, ROS_LOG_DIR=str(run_dir / "logs" / "ros"), PYTHONUNBUFFERED="1")
+    env["PYTHONPATH"] = f"{ROOT}{os.pathsep}{env['PYTHONPATH']}" if env.get("PYTHONPATH") else str(ROOT)
+    supervisor = Supervisor(env=env, cwd=ROOT)
+    python = sys.executable
+    nodes = available_nodes()
+    print(f"run_hil: scenario '{scenario.name}' ({scenario.duration_s:.0f} s simulated), {args.clock_mode} clock, "
+          f"ROS_DOMAIN_ID={env.get('ROS_DOMAIN_ID', '0')}, discovery {discovery}")
+    print(f"run_hil: nodes {', '.join(nodes)}; output in {run_dir}")
+
+    interrupted = False   # Ctrl-C / SIGTERM from the user
+    finished = False
+
+    def on_signal(signum: int, _frame: object) -> None:
+        nonlocal interrupted
+        interrupted = True
+
+    signal.signal(signal.SIGINT, on_signal)
+    signal.signal(signal.SIGTERM, on_signal)
+    failure = None
+    try:
+        can = choose_can(args, supervisor, run_dir, python) if "can_bridge" in nodes else None
+        params_file = write_params(run_dir, args, nodes, can)
+        for name, module in nodes.items():
+            supervisor.start(name, [python, "-m", module, "--ros-args", "--params-file", str(params_file)],
+                             run_dir / "logs" / f"{name}.log", expected_exit=(name == "driver"))
+        limit_s = args.timeout_s or 3 * scenario.duration_s + 120
+        start = time.monotonic()
+        while not interrupted:
+            for child in supervisor.poll():
+                if child.expected_exit and child.returncode == 0:
+                    print(f"run_hil: scenario finished after {time.monotonic() - start:.1f} s wall")
+                    finished = True
+                else:
+                    failure = child
+                    break
+            if failure or finished:
+                break
+            if time.monotonic() - start > limit_s:
+                print(f"run_hil: wall-clock limit of {limit_s:.0f} s reached; stopping", file=sys.stderr)
+                failure = "timeout"
+                break
+            time.sleep(0.1)
+    except RuntimeError as error:
+        print(f"run_hil: {error}", file=sys.stderr)
+        failure = "startup"
+    finally:
+        order = ["driver", "shift", "clutch", "plant", "can_bridge", "monitor", "can_bus"]
+        supervisor.stop_all(order)
+
+    if failure not in (None, "timeout", "startup"):
+        print(f"run_hil: node '{failure.name}' died with exit code {failure.returncode}; last lines of {failure.log_path}:",
+              file=sys.stderr)
+        print(Supervisor.tail(failure), file=sys.stderr)
+    for child in supervisor.children.values():
+        if child is not failure and child.returncode not in (0, -signal.SIGINT, 130) and not child.expected_exit:
+            print(f"run_hil: note: {child.name} ended with exit code {child.returncode} (log {child.log_path})", file=sys.stderr)
+
+    summary_path = run_dir / "summary.json"
+    if summary_path.exists():
+        summary = json.loads(summary_path.read_text())
+        from nodes.monitor.summary import RunSummary
+        fields = {k: v for k, v in summary.items() if k in RunSummary.__dataclass_fields__}
+        print("\n== Run summary ==")
+        print(RunSummary(**fields).format())
+        if not args.no_plots:
+            from nodes.launch.plots import plot_run
+            png = plot_run(run_dir)
+            if png:
+                print(f"plot: {png}")
+        print(f"run folder: {run_dir}")
+    else:
+        print(f"run_hil: no summary was written (monitor log: {run_dir / 'logs' / 'monitor.log'})", file=sys.stderr)
+        failure = failure or "no-summary"
+    if interrupted:
+        print("run_hil: stopped by the user; every node was ended", file=sys.stderr)
+        return 130
+    return 1 if failure else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

@@ -1,0 +1,125 @@
+"""Run monitor: records the graph's topics as CSV into the run folder and writes summary.json.
+
+Not a lockstep participant: it only listens (reliable, deep queues) and never slows the graph.
+"""
+from __future__ import annotations
+
+from nodes.common.ros_env import apply_process_defaults
+
+apply_process_defaults()
+
+import csv  # noqa: E402
+import json  # noqa: E402
+import sys  # noqa: E402
+from dataclasses import dataclass  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any, IO  # noqa: E402
+
+import rclpy  # noqa: E402
+from rclpy.executors import ExternalShutdownException  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+
+from octavia_hil_interfaces.msg import (ClutchCommand, ClutchStatus, DriverInput, GearCommand,  # noqa: E402
+                                        MeasuredVehicleData, PlantState as PlantStateMsg, ShiftStatus)
+
+from nodes.common.convert import msg_field_names, stamp_to_ns  # noqa: E402
+from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
+from nodes.monitor.summary import RunSummary  # noqa: E402
+
+RECORD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+TOPICS: dict[str, type] = {
+    "/plant/state": PlantStateMsg, "/driver/input": DriverInput, "/shift/status": ShiftStatus,
+    "/shift/gear_command": GearCommand, "/clutch/status": ClutchStatus, "/clutch/command": ClutchCommand,
+    "/can/measured": MeasuredVehicleData,
+}
+
+
+@dataclass(frozen=True)
+class MonitorNodeConfig:
+    run_dir: str = "runs/latest"
+
+    def validate(self) -> None:
+        if not self.run_dir:
+            raise NodeParamError("run_dir", self.run_dir, "a writable folder path")
+
+
+class TopicCsv:
+    """One CSV per topic: t_s (header stamp) then the message's scalar fields."""
+
+    def __init__(self, path: Path, msg_type: type) -> None:
+        self.names = [n for n, t in msg_type.get_fields_and_field_types().items()
+                      if n != "header" and "[" not in t and "/" not in t]
+        self.file: IO[str] = path.open("w", newline="", encoding="utf-8")
+        self.writer = csv.writer(self.file)
+        self.writer.writerow(["t_s", *self.names])
+        self.rows = 0
+
+    def write(self, msg: Any) -> None:
+        row = [f"{stamp_to_ns(msg.header.stamp) / 1e9:.6f}"]
+        for name in self.names:
+            value = getattr(msg, name)
+            row.append(f"{value:.9g}" if isinstance(value, float) else str(int(value)) if isinstance(value, bool) else value)
+        self.writer.writerow(row)
+        self.rows += 1
+
+    def close(self) -> None:
+        self.file.close()
+
+
+class MonitorNode(Node):
+    def __init__(self) -> None:
+        super().__init__("monitor")
+        self.cfg = declare_and_read(self, MonitorNodeConfig)
+        self.cfg.validate()
+        self.run_dir = Path(self.cfg.run_dir)
+        (self.run_dir / "data").mkdir(parents=True, exist_ok=True)
+        self.summary = RunSummary()
+        self.recorders: dict[str, TopicCsv] = {}
+        for topic, msg_type in TOPICS.items():
+            name = topic.strip("/").replace("/", "_")
+            self.recorders[topic] = TopicCsv(self.run_dir / "data" / f"{name}.csv", msg_type)
+            self.create_subscription(msg_type, topic, lambda msg, t=topic: self._on_msg(t, msg), RECORD_QOS)
+        self.create_timer(1.0, self._flush)
+        self.get_logger().info(f"recording {len(TOPICS)} topics into {self.run_dir / 'data'}")
+
+    def _on_msg(self, topic: str, msg: Any) -> None:
+        self.recorders[topic].write(msg)
+        if topic == "/plant/state":
+            self.summary.add_state(msg, stamp_to_ns(msg.header.stamp) / 1e9)
+        elif topic == "/shift/status":
+            self.summary.add_shift_status(msg)
+
+    def _flush(self) -> None:
+        for recorder in self.recorders.values():
+            recorder.file.flush()
+
+    def finish(self) -> None:
+        for recorder in self.recorders.values():
+            recorder.close()
+        data = self.summary.to_dict()
+        data["rows_per_topic"] = {t: r.rows for t, r in self.recorders.items()}
+        (self.run_dir / "summary.json").write_text(json.dumps(data, indent=2), encoding="utf-8")
+
+
+def main(args: list[str] | None = None) -> None:
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = MonitorNode()
+        rclpy.spin(node)
+    except NodeParamError as error:
+        print(f"monitor: configuration error: {error}", file=sys.stderr)
+        sys.exit(2)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.finish()
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,268 @@
+"""ROS 2 node around the pure plant model: inputs in, state out, two clock modes.
+
+lockstep: publishes /clock and /plant/state at every control period and integrates the next
+period only once every participant answered (nodes/common/lockstep.py); results do not depend on
+machine load. realtime: a wall-clock timer paces the physics; a watchdog applies a safe input
+when a command stream goes stale.
+"""
+from __future__ import annotations
+
+from nodes.common.ros_env import apply_process_defaults
+
+apply_process_defaults()
+
+import math  # noqa: E402
+import sys  # noqa: E402
+import time  # noqa: E402
+from dataclasses import dataclass, replace  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+import rclpy  # noqa: E402
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
+from rclpy.executors import ExternalShutdownException  # noqa: E402
+from rclpy.node import Node  # noqa: E402
+from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy  # noqa: E402
+from rosgraph_msgs.msg import Clock  # noqa: E402
+
+from octavia_hil_interfaces.msg import ClutchCommand, DriverInput, GearCommand, PlantState as PlantStateMsg  # noqa: E402
+
+from nodes.common.convert import fill_msg, finite_numbers, ns_to_stamp, stamp_to_ns  # noqa: E402
+from nodes.common.lockstep import LockstepGate  # noqa: E402
+from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
+from nodes.plant.model import PlantModel  # noqa: E402
+from nodes.plant.params import ParameterError, load_params  # noqa: E402
+from nodes.plant.state import PlantInputs  # noqa: E402
+
+DEFAULT_PARAMS_FILE = str(Path(__file__).resolve().parent / "config" / "octavia.yaml")
+COMMAND_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+PARTICIPANT_TOPICS = {"driver": "/driver/input", "clutch": "/clutch/command", "shift": "/shift/gear_command"}
+
+
+@dataclass(frozen=True)
+class PlantNodeConfig:
+    params_file: str = DEFAULT_PARAMS_FILE
+    clock_mode: str = "lockstep"
+    physics_rate_hz: int = 1000
+    publish_rate_hz: int = 100
+    lockstep_participants: tuple[str, ...] = ("driver", "clutch", "shift")
+    lockstep_timeout_s: float = 2.0
+    command_timeout_s: float = 0.25
+    initial_gear: int = 0
+    initial_speed_m_s: float = 0.0
+    stale_brake_pedal: float = 0.3
+    stale_release_travel_mm: float = 9.0
+
+    def validate(self) -> None:
+        if self.clock_mode not in ("lockstep", "realtime"):
+            raise NodeParamError("clock_mode", self.clock_mode, "'lockstep' or 'realtime'")
+        if not 100 <= self.physics_rate_hz <= 20000:
+            raise NodeParamError("physics_rate_hz", self.physics_rate_hz, "100..20000")
+        if not 1 <= self.publish_rate_hz <= self.physics_rate_hz or self.physics_rate_hz % self.publish_rate_hz:
+            raise NodeParamError("publish_rate_hz", self.publish_rate_hz, "1..physics_rate_hz and a divisor of it")
+        unknown = [p for p in self.lockstep_participants if p not in PARTICIPANT_TOPICS]
+        if unknown:
+            raise NodeParamError("lockstep_participants", list(self.lockstep_participants), f"a subset of {sorted(PARTICIPANT_TOPICS)}")
+        if not 0.05 <= self.lockstep_timeout_s <= 600:
+            raise NodeParamError("lockstep_timeout_s", self.lockstep_timeout_s, "0.05..600")
+        if not 0.01 <= self.command_timeout_s <= 60:
+            raise NodeParamError("command_timeout_s", self.command_timeout_s, "0.01..60")
+        if not 0 <= self.initial_gear <= 5:
+            raise NodeParamError("initial_gear", self.initial_gear, "0..5")
+        if not 0.0 <= self.initial_speed_m_s <= 60.0:
+            raise NodeParamError("initial_speed_m_s", self.initial_speed_m_s, "0..60")
+        if not 0.0 <= self.stale_brake_pedal <= 1.0:
+            raise NodeParamError("stale_brake_pedal", self.stale_brake_pedal, "0..1")
+
+
+class InputGuard:
+    """Keeps the last good value of each input stream; rejects NaN/inf and out-of-range values."""
+
+    LIMITS = {
+        "accelerator_pedal": (0.0, 1.0), "brake_pedal": (0.0, 1.0),
+        "steering_wheel_angle_rad": (-12.0, 12.0), "road_grade_rad": (-0.35, 0.35),
+        "release_travel_setpoint_mm": (-1.0, 30.0), "target_gear": (0, 5), "shift_force_n": (0.0, 2000.0),
+    }
+
+    def __init__(self) -> None:
+        self.rejected = 0
+
+    def check(self, msg: object, names: tuple[str, ...]) -> str | None:
+        bad = finite_numbers(msg)
+        if bad:
+            return f"non-finite {', '.join(bad)}"
+        for name in names:
+            lo, hi = self.LIMITS[name]
+            value = getattr(msg, name)
+            if not lo <= value <= hi:
+                return f"{name}={value} outside [{lo}, {hi}]"
+        return None
+
+
+class PlantNode(Node):
+    def __init__(self) -> None:
+        super().__init__("plant")
+        self.cfg = declare_and_read(self, PlantNodeConfig)
+        self.cfg.validate()
+        self.params = load_params(self.cfg.params_file)
+        self.model = PlantModel(self.params, dt_s=1.0 / self.cfg.physics_rate_hz)
+        self.model.reset(vehicle_speed_m_s=self.cfg.initial_speed_m_s, gear=self.cfg.initial_gear)
+        self.steps_per_publish = self.cfg.physics_rate_hz // self.cfg.publish_rate_hz
+        self.period_ns = 1_000_000_000 // self.cfg.publish_rate_hz
+        self.inputs = PlantInputs(target_gear=self.cfg.initial_gear)
+        self.guard = InputGuard()
+        self.last_input_wall_s = {name: time.monotonic() for name in PARTICIPANT_TOPICS}
+        self.stale_inputs: set[str] = set()
+        self.overruns = 0
+
+        self.state_pub = self.create_publisher(PlantStateMsg, "/plant/state", COMMAND_QOS)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.create_subscription(DriverInput, "/driver/input", self._on_driver, COMMAND_QOS)
+        self.create_subscription(ClutchCommand, "/clutch/command", self._on_clutch, COMMAND_QOS)
+        self.create_subscription(GearCommand, "/shift/gear_command", self._on_gear, COMMAND_QOS)
+        self.create_timer(1.0, self._publish_diagnostics)
+
+        if self.cfg.clock_mode == "lockstep":
+            self.clock_pub = self.create_publisher(Clock, "/clock", COMMAND_QOS)
+            self.gate = LockstepGate(self.cfg.lockstep_participants, self.cfg.lockstep_timeout_s)
+            self.gate.start_step(0, time.monotonic())
+            self._publish_state()
+            # Re-announce the current step until answered (covers discovery) and time out dead peers.
+            self.create_timer(0.1, self._lockstep_tick)
+        else:
+            self.wall_start_s = time.monotonic()
+            self.create_timer(1.0 / self.cfg.publish_rate_hz, self._realtime_tick)
+        self.get_logger().info(
+            f"plant up: {self.cfg.clock_mode}, physics {self.cfg.physics_rate_hz} Hz, state {self.cfg.publish_rate_hz} Hz, "
+            f"participants {list(self.cfg.lockstep_participants) if self.cfg.clock_mode == 'lockstep' else '-'}")
+
+    # --- inputs ------------------------------------------------------------------------------
+    def _accept(self, source: str, msg: object, names: tuple[str, ...]) -> bool:
+        problem = self.guard.check(msg, names)
+        if problem:
+            self.guard.rejected += 1
+            self.get_logger().warning(f"rejected {PARTICIPANT_TOPICS[source]}: {problem}; holding the last good value",
+                                      throttle_duration_sec=1.0)
+            return False
+        self.last_input_wall_s[source] = time.monotonic()
+        if source in self.stale_inputs:
+            self.stale_inputs.discard(source)
+            self.get_logger().info(f"{PARTICIPANT_TOPICS[source]} alive again")
+        return True
+
+    def _on_driver(self, msg: DriverInput) -> None:
+        names = ("accelerator_pedal", "brake_pedal", "steering_wheel_angle_rad", "road_grade_rad")
+        if self._accept("driver", msg, names):
+            self.inputs = replace(self.inputs, kickdown=bool(msg.kickdown), **{n: float(getattr(msg, n)) for n in names})
+        self._lockstep_offer("driver", msg)
+
+    def _on_clutch(self, msg: ClutchCommand) -> None:
+        if self._accept("clutch", msg, ("release_travel_setpoint_mm",)):
+            self.inputs = replace(self.inputs, release_travel_setpoint_mm=float(msg.release_travel_setpoint_mm))
+        self._lockstep_offer("clutch", msg)
+
+    def _on_gear(self, msg: GearCommand) -> None:
+        if self._accept("shift", msg, ("target_gear", "shift_force_n")):
+            self.inputs = replace(self.inputs, target_gear=int(msg.target_gear), shift_force_n=float(msg.shift_force_n))
+        self._lockstep_offer("shift", msg)
+
+    def _apply_safe_inputs(self) -> PlantInputs:
+        inputs = self.inputs
+        if "driver" in self.stale_inputs:
+            inputs = replace(inputs, accelerator_pedal=0.0, brake_pedal=self.cfg.stale_brake_pedal)
+        if "clutch" in self.stale_inputs:
+            inputs = replace(inputs, release_travel_setpoint_mm=self.cfg.stale_release_travel_mm)
+        if "shift" in self.stale_inputs:
+            inputs = replace(inputs, target_gear=self.model.state.gear_engaged, shift_force_n=0.0)
+        return inputs
+
+    # --- lockstep ----------------------------------------------------------------------------
+    def _lockstep_offer(self, source: str, msg: object) -> None:
+        if self.cfg.clock_mode != "lockstep":
+            return
+        if self.gate.offer(source, stamp_to_ns(msg.header.stamp), True) and self.gate.ready():
+            self._lockstep_advance()
+
+    def _lockstep_advance(self) -> None:
+        self.model.step(self._apply_safe_inputs(), n_steps=self.steps_per_publish)
+        self.gate.start_step(self.gate.stamp_ns + self.period_ns, time.monotonic())
+        self._publish_state()
+
+    def _lockstep_tick(self) -> None:
+        newly_stale = self.gate.expire(time.monotonic())
+        if newly_stale:
+            self.stale_inputs.update(newly_stale)
+            self.get_logger().error(
+                f"lockstep: no answer from {', '.join(newly_stale)} within {self.cfg.lockstep_timeout_s} s at "
+                f"t={self.gate.stamp_ns / 1e9:.3f} s; applying the safe input and no longer waiting for it")
+        if self.gate.ready():
+            self._lockstep_advance()
+        else:
+            self._publish_state()  # re-announce: late joiners and lost first messages
+
+    # --- realtime ----------------------------------------------------------------------------
+    def _realtime_tick(self) -> None:
+        now = time.monotonic()
+        for source, last in self.last_input_wall_s.items():
+            if now - last > self.cfg.command_timeout_s and source not in self.stale_inputs:
+                self.stale_inputs.add(source)
+                self.get_logger().warning(f"{PARTICIPANT_TOPICS[source]} stale for > {self.cfg.command_timeout_s} s: safe input applied")
+        due_steps = int((now - self.wall_start_s) * self.cfg.physics_rate_hz) - self.model.state.step_index
+        if due_steps > 2 * self.steps_per_publish:
+            self.overruns += 1
+        if due_steps > 0:
+            self.model.step(self._apply_safe_inputs(), n_steps=min(due_steps, 10 * self.steps_per_publish))
+        self._publish_state()
+
+    # --- outputs -----------------------------------------------------------------------------
+    def _sim_time_ns(self) -> int:
+        return round(self.model.state.time_s * 1e9)
+
+    def _publish_state(self) -> None:
+        state = self.model.state
+        msg = fill_msg(PlantStateMsg(), state)
+        stamp_ns = self.gate.stamp_ns if self.cfg.clock_mode == "lockstep" else self.get_clock().now().nanoseconds
+        ns_to_stamp(stamp_ns, msg.header.stamp)
+        msg.header.frame_id = "base_link"
+        if self.cfg.clock_mode == "lockstep":
+            clock = Clock()
+            ns_to_stamp(stamp_ns, clock.clock)
+            self.clock_pub.publish(clock)
+        self.state_pub.publish(msg)
+
+    def _publish_diagnostics(self) -> None:
+        status = DiagnosticStatus(name="plant", hardware_id="octavia_hil_plant")
+        state = self.model.state
+        if state.engine_stalled:
+            status.level, status.message = DiagnosticStatus.WARN, "engine stalled"
+        elif self.stale_inputs:
+            status.level, status.message = DiagnosticStatus.ERROR, f"stale inputs: {', '.join(sorted(self.stale_inputs))}"
+        else:
+            status.level, status.message = DiagnosticStatus.OK, "ok"
+        values = {"sim_time_s": f"{state.time_s:.3f}", "clock_mode": self.cfg.clock_mode, "rejected_inputs": str(self.guard.rejected),
+                  "overruns": str(self.overruns), "stale_inputs": ",".join(sorted(self.stale_inputs))}
+        status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self.diag_pub.publish(array)
+
+
+def main(args: list[str] | None = None) -> None:
+    rclpy.init(args=args)
+    node = None
+    try:
+        node = PlantNode()
+        rclpy.spin(node)
+    except (NodeParamError, ParameterError) as error:
+        print(f"plant: configuration error: {error}", file=sys.stderr)
+        sys.exit(2)
+    except (KeyboardInterrupt, ExternalShutdownException):
+        pass
+    finally:
+        if node is not None:
+            node.destroy_node()
+        if rclpy.ok():
+            rclpy.shutdown()
+
+
+if __name__ == "__main__":
+    main()

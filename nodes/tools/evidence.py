@@ -1,0 +1,88 @@
+"""Runner behind scripts/validate.sh and scripts/bench.sh: the project's evidence.
+
+Each suite is a function ``run(out_dir: Path) -> list[Metric]``; the runner prints one table
+and writes one JSON object per figure (nodes/common/results.py) to the file it names.
+Exit code: 0 when every figure is ok, 1 when any is not, 2 for a usage error.
+"""
+from __future__ import annotations
+
+import argparse
+import importlib
+import inspect
+import sys
+import time
+import traceback
+from pathlib import Path
+from typing import Callable
+
+from nodes.common.results import Metric, format_table, report, write_jsonl
+
+ROOT = Path(__file__).resolve().parents[2]
+SUITES: dict[str, dict[str, str]] = {
+    "validate": {
+        "plant": "nodes.plant.validation",
+        "clutch": "nodes.clutch.validation",
+        "shift": "nodes.shift.compare",
+        "can": "can_bridge.validation",
+        "coastdown": "nodes.replay.coastdown_validation",
+    },
+    "bench": {
+        "plant": "nodes.plant.bench",
+        "can": "can_bridge.bench",
+        "graph": "nodes.bench.graph_bench",
+    },
+}
+
+
+def available(kind: str) -> dict[str, str]:
+    """Suites whose module exists in this checkout (the list grows as issues land)."""
+    return {name: module for name, module in SUITES[kind].items()
+            if (ROOT / Path(*module.split("."))).with_suffix(".py").exists()}
+
+
+def run_suite(name: str, module_name: str, out_dir: Path) -> list[Metric]:
+    module = importlib.import_module(module_name)
+    run: Callable[..., list[Metric]] = module.run
+    kwargs = {"out_dir": out_dir} if "out_dir" in inspect.signature(run).parameters else {}
+    return list(run(**kwargs))
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="evidence")
+    parser.add_argument("kind", choices=sorted(SUITES))
+    parser.add_argument("suites", nargs="*", help="suites to run (default: all available)")
+    parser.add_argument("--out", type=Path, help="JSON-lines file (default: results/<kind>.jsonl)")
+    parser.add_argument("--out-dir", type=Path, help="plots and reports (default: results/<kind>/)")
+    args = parser.parse_args(argv)
+    suites = available(args.kind)
+    chosen = args.suites or list(suites)
+    unknown = [s for s in chosen if s not in suites]
+    if unknown:
+        print(f"{args.kind}: unknown or not yet available suite(s): {', '.join(unknown)} "
+              f"(available: {', '.join(suites) or 'none'})", file=sys.stderr)
+        return 2
+    out = args.out or ROOT / "results" / f"{args.kind}.jsonl"
+    out_dir = args.out_dir or ROOT / "results" / args.kind
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    metrics: list[Metric] = []
+    for name in chosen:
+        print(f"== {args.kind} {name} ==", flush=True)
+        start = time.monotonic()
+        try:
+            got = run_suite(name, suites[name], out_dir / name)
+        except Exception:  # noqa: BLE001 - a crashing suite is a failed figure, reported with its traceback
+            traceback.print_exc()
+            got = [Metric(name, "suite_completed", 0.0, "bool", "== 1", False)]
+        got.append(report(name, "suite_wall_time", time.monotonic() - start, "s"))
+        metrics.extend(got)
+        print(format_table(got), flush=True)
+    with out.open("w", encoding="utf-8") as stream:
+        write_jsonl(metrics, stream)
+    failed = [m for m in metrics if '"ok": false' in m.to_json()]
+    print(f"\n{len(metrics)} figures, {len(metrics) - len(failed)} ok, {len(failed)} not ok -> {out}")
+    return 1 if failed else 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())

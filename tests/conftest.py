@@ -1,0 +1,103 @@
+"""Test-wide guards: loopback-only DDS, a fresh ROS_DOMAIN_ID per graph test, and cleanup of
+every process a test starts (by PID)."""
+from __future__ import annotations
+
+import os
+import random
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+# Before anything imports rclpy: DDS stays on this machine.
+os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
+_BASE_DOMAIN = int(os.environ.get("OCTAVIA_TEST_DOMAIN_BASE", str(random.Random(os.getpid()).randrange(20, 180))))
+_next_domain = [_BASE_DOMAIN]
+
+
+def _ros_available() -> bool:
+    try:
+        import octavia_hil_interfaces.msg  # noqa: F401
+        import rclpy  # noqa: F401
+    except ImportError:
+        return False
+    return True
+
+
+def pytest_collection_modifyitems(config: pytest.Config, items: list[pytest.Item]) -> None:
+    if _ros_available():
+        return
+    skip = pytest.mark.skip(reason="ROS workspace not built/sourced: run through scripts/test.sh")
+    for item in items:
+        if "graph" in item.keywords:
+            item.add_marker(skip)
+
+
+@pytest.fixture
+def domain_id() -> int:
+    """A ROS domain of its own for each graph test, so runs never see each other's nodes."""
+    value = _next_domain[0]
+    _next_domain[0] = 20 + (value - 20 + 1) % 200
+    return value
+
+
+class ProcessGroup:
+    """Processes started by one test; all are ended (SIGINT, SIGTERM, SIGKILL) at teardown."""
+
+    def __init__(self, domain: int, tmp_path: Path) -> None:
+        self.domain = domain
+        self.tmp_path = tmp_path
+        self.procs: list[tuple[str, subprocess.Popen, Path]] = []
+        self.env = dict(os.environ, ROS_DOMAIN_ID=str(domain), ROS_AUTOMATIC_DISCOVERY_RANGE=os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"],
+                        ROS_LOG_DIR=str(tmp_path / "ros_logs"), PYTHONUNBUFFERED="1",
+                        PYTHONPATH=f"{ROOT}{os.pathsep}{os.environ.get('PYTHONPATH', '')}")
+
+    def start(self, name: str, argv: list[str]) -> subprocess.Popen:
+        log = self.tmp_path / f"{name}.log"
+        handle = log.open("wb")
+        proc = subprocess.Popen(argv, env=self.env, cwd=ROOT, stdout=handle, stderr=subprocess.STDOUT,
+                                stdin=subprocess.DEVNULL, start_new_session=True)
+        handle.close()
+        self.procs.append((name, proc, log))
+        return proc
+
+    def node(self, name: str, module: str, params: dict[str, object] | None = None) -> subprocess.Popen:
+        argv = [sys.executable, "-m", module, "--ros-args"]
+        for key, value in (params or {}).items():
+            if isinstance(value, (list, tuple)):
+                value = "[" + ",".join(str(v) for v in value) + "]"
+            elif isinstance(value, bool):
+                value = "true" if value else "false"
+            argv += ["-p", f"{key}:={value}"]
+        return self.start(name, argv)
+
+    def log(self, name: str) -> str:
+        for n, _, path in self.procs:
+            if n == name:
+                return path.read_text(errors="replace")
+        raise KeyError(name)
+
+    def stop(self) -> None:
+        for sig, wait_s in ((signal.SIGINT, 5.0), (signal.SIGTERM, 3.0), (signal.SIGKILL, 2.0)):
+            alive = [p for _, p, _ in self.procs if p.poll() is None]
+            for proc in alive:
+                try:
+                    os.killpg(proc.pid, sig)
+                except ProcessLookupError:
+                    pass
+            deadline = time.monotonic() + wait_s
+            while alive and time.monotonic() < deadline and any(p.poll() is None for p in alive):
+                time.sleep(0.05)
+        for _, proc, _ in self.procs:
+            proc.wait()
+
+
+@pytest.fixture
+def procs(domain_id: int, tmp_path: Path):
+    group = ProcessGroup(domain_id, tmp_path)
+    yield group
+    group.stop()
