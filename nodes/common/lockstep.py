@@ -26,10 +26,14 @@ class LockstepGate:
     ignored_old: int = 0
     ignored_future: int = 0
 
-    def start_step(self, stamp_ns: int, wall_now_s: float) -> None:
+    step_timeout_s: float | None = None
+
+    def start_step(self, stamp_ns: int, wall_now_s: float, timeout_s: float | None = None) -> None:
+        """Announce a step; ``timeout_s`` overrides the default for this step (e.g. at start-up)."""
         self.stamp_ns = stamp_ns
         self.answers = {}
         self.step_started_wall_s = wall_now_s
+        self.step_timeout_s = timeout_s
 
     def offer(self, name: str, stamp_ns: int, payload: Any) -> bool:
         """Record an answer; returns True if it was for the current step."""
@@ -53,7 +57,8 @@ class LockstepGate:
 
     def expire(self, wall_now_s: float) -> tuple[str, ...]:
         """Mark participants that did not answer within timeout_s as stale; return the new ones."""
-        if wall_now_s - self.step_started_wall_s < self.timeout_s:
+        limit = self.timeout_s if self.step_timeout_s is None else self.step_timeout_s
+        if wall_now_s - self.step_started_wall_s < limit:
             return ()
         newly = self.waiting_for()
         self.stale.update(newly)

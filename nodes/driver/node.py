@@ -9,16 +9,14 @@ from nodes.common.ros_env import apply_process_defaults
 
 apply_process_defaults()
 
-import sys  # noqa: E402
 from dataclasses import dataclass  # noqa: E402
 
-import rclpy  # noqa: E402
-from rclpy.executors import ExternalShutdownException  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 
 from octavia_hil_interfaces.msg import DriverInput, PlantState as PlantStateMsg  # noqa: E402
 
 from nodes.common.convert import ns_to_stamp, stamp_to_ns  # noqa: E402
+from nodes.common.ros_main import NodeFinished, run_node  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 from nodes.driver.player import ScenarioPlayer  # noqa: E402
 from nodes.driver.scenario import ScenarioError, load_scenario  # noqa: E402
@@ -36,10 +34,6 @@ class DriverNodeConfig:
             raise NodeParamError("clock_mode", self.clock_mode, "'lockstep' or 'realtime'")
         if not 1.0 <= self.publish_rate_hz <= 1000.0:
             raise NodeParamError("publish_rate_hz", self.publish_rate_hz, "1..1000")
-
-
-class ScenarioFinished(Exception):
-    """Raised inside a callback to leave spin() once the scenario has been played to its end."""
 
 
 class DriverNode(Node):
@@ -71,7 +65,7 @@ class DriverNode(Node):
             return
         stamp_ns = stamp_to_ns(state.header.stamp)
         if stamp_ns / 1e9 >= self.player.scenario.duration_s:
-            raise ScenarioFinished
+            raise NodeFinished("scenario complete")
         msg = self.answered.get(stamp_ns)
         if msg is None:  # a re-announced state gets the same answer, never a second step
             msg = self._input_msg(stamp_ns, state.vehicle_speed_m_s)
@@ -81,32 +75,14 @@ class DriverNode(Node):
     def _realtime_tick(self) -> None:
         stamp_ns = self.get_clock().now().nanoseconds - self.start_ns
         if stamp_ns / 1e9 >= self.player.scenario.duration_s:
-            raise ScenarioFinished
+            raise NodeFinished("scenario complete")
         msg = self._input_msg(stamp_ns, self.last_speed_m_s)
         msg.header.stamp = self.get_clock().now().to_msg()
         self.pub.publish(msg)
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = None
-    code = 0
-    try:
-        node = DriverNode()
-        rclpy.spin(node)
-    except ScenarioFinished:
-        node.get_logger().info("scenario complete")
-    except (NodeParamError, ScenarioError) as error:
-        print(f"driver: configuration error: {error}", file=sys.stderr)
-        code = 2
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
-    sys.exit(code)
+    run_node("driver", DriverNode, (NodeParamError, ScenarioError), args)
 
 
 if __name__ == "__main__":

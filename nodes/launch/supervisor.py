@@ -62,7 +62,7 @@ class Supervisor:
             pass
 
     def stop_all(self, order: list[str] | None = None, grace_s: float = 6.0) -> None:
-        names = order or list(reversed(list(self.children)))
+        names = [n for n in (order or reversed(list(self.children))) if n in self.children]
         names += [n for n in self.children if n not in names]
         for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGTERM, 3.0), (signal.SIGKILL, 2.0)):
             alive = [self.children[n] for n in names if self.children[n].returncode is None]

@@ -1,4 +1,5 @@
-"""Run monitor: records the graph's topics as CSV into the run folder and writes summary.json.
+"""Run monitor: records the graph's topics into the run folder (CSV per topic and one MCAP file
+with ROS 2 schemas, readable by `ros2 bag info/play` and Foxglove) and writes summary.json.
 
 Not a lockstep participant: it only listens (reliable, deep queues) and never slows the graph.
 """
@@ -10,20 +11,20 @@ apply_process_defaults()
 
 import csv  # noqa: E402
 import json  # noqa: E402
-import sys  # noqa: E402
 from dataclasses import dataclass  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any, IO  # noqa: E402
 
-import rclpy  # noqa: E402
-from rclpy.executors import ExternalShutdownException  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
+from rclpy.serialization import serialize_message  # noqa: E402
 
 from octavia_hil_interfaces.msg import (ClutchCommand, ClutchStatus, DriverInput, GearCommand,  # noqa: E402
                                         MeasuredVehicleData, PlantState as PlantStateMsg, ShiftStatus)
 
-from nodes.common.convert import msg_field_names, stamp_to_ns  # noqa: E402
+from nodes.common.convert import stamp_to_ns  # noqa: E402
+from nodes.common.mcap_recorder import McapRecorder  # noqa: E402
+from nodes.common.ros_main import run_node  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 from nodes.monitor.summary import RunSummary  # noqa: E402
 
@@ -42,6 +43,11 @@ class MonitorNodeConfig:
     def validate(self) -> None:
         if not self.run_dir:
             raise NodeParamError("run_dir", self.run_dir, "a writable folder path")
+
+
+def _type_name(msg_type: type) -> str:
+    """'octavia_hil_interfaces/msg/PlantState' from the generated class."""
+    return f"{msg_type.__module__.split('.')[0]}/msg/{msg_type.__name__}"
 
 
 class TopicCsv:
@@ -76,15 +82,19 @@ class MonitorNode(Node):
         (self.run_dir / "data").mkdir(parents=True, exist_ok=True)
         self.summary = RunSummary()
         self.recorders: dict[str, TopicCsv] = {}
+        self.mcap = McapRecorder(self.run_dir / "run.mcap", {"run_dir": str(self.run_dir)})
         for topic, msg_type in TOPICS.items():
             name = topic.strip("/").replace("/", "_")
             self.recorders[topic] = TopicCsv(self.run_dir / "data" / f"{name}.csv", msg_type)
+            self.mcap.add_topic(topic, _type_name(msg_type))
             self.create_subscription(msg_type, topic, lambda msg, t=topic: self._on_msg(t, msg), RECORD_QOS)
         self.create_timer(1.0, self._flush)
         self.get_logger().info(f"recording {len(TOPICS)} topics into {self.run_dir / 'data'}")
 
     def _on_msg(self, topic: str, msg: Any) -> None:
         self.recorders[topic].write(msg)
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        self.mcap.write(topic, serialize_message(msg), log_time_ns=stamp_ns, publish_time_ns=stamp_ns)
         if topic == "/plant/state":
             self.summary.add_state(msg, stamp_to_ns(msg.header.stamp) / 1e9)
         elif topic == "/shift/status":
@@ -97,28 +107,14 @@ class MonitorNode(Node):
     def finish(self) -> None:
         for recorder in self.recorders.values():
             recorder.close()
+        self.mcap.close()
         data = self.summary.to_dict()
         data["rows_per_topic"] = {t: r.rows for t, r in self.recorders.items()}
         (self.run_dir / "summary.json").write_text(json.dumps(data, indent=2), encoding="utf-8")
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = MonitorNode()
-        rclpy.spin(node)
-    except NodeParamError as error:
-        print(f"monitor: configuration error: {error}", file=sys.stderr)
-        sys.exit(2)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.finish()
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+    run_node("monitor", MonitorNode, (NodeParamError,), args, on_exit=lambda node: node.finish())
 
 
 if __name__ == "__main__":

@@ -11,15 +11,11 @@ from nodes.common.ros_env import apply_process_defaults
 
 apply_process_defaults()
 
-import math  # noqa: E402
-import sys  # noqa: E402
 import time  # noqa: E402
 from dataclasses import dataclass, replace  # noqa: E402
 from pathlib import Path  # noqa: E402
 
-import rclpy  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
-from rclpy.executors import ExternalShutdownException  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
@@ -28,6 +24,7 @@ from octavia_hil_interfaces.msg import ClutchCommand, DriverInput, GearCommand, 
 
 from nodes.common.convert import fill_msg, finite_numbers, ns_to_stamp, stamp_to_ns  # noqa: E402
 from nodes.common.lockstep import LockstepGate  # noqa: E402
+from nodes.common.ros_main import run_node  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 from nodes.plant.model import PlantModel  # noqa: E402
 from nodes.plant.params import ParameterError, load_params  # noqa: E402
@@ -46,6 +43,7 @@ class PlantNodeConfig:
     publish_rate_hz: int = 100
     lockstep_participants: tuple[str, ...] = ("driver", "clutch", "shift")
     lockstep_timeout_s: float = 2.0
+    lockstep_startup_timeout_s: float = 60.0   # the first step waits for every node to start
     command_timeout_s: float = 0.25
     initial_gear: int = 0
     initial_speed_m_s: float = 0.0
@@ -64,6 +62,8 @@ class PlantNodeConfig:
             raise NodeParamError("lockstep_participants", list(self.lockstep_participants), f"a subset of {sorted(PARTICIPANT_TOPICS)}")
         if not 0.05 <= self.lockstep_timeout_s <= 600:
             raise NodeParamError("lockstep_timeout_s", self.lockstep_timeout_s, "0.05..600")
+        if not self.lockstep_timeout_s <= self.lockstep_startup_timeout_s <= 3600:
+            raise NodeParamError("lockstep_startup_timeout_s", self.lockstep_startup_timeout_s, "lockstep_timeout_s..3600")
         if not 0.01 <= self.command_timeout_s <= 60:
             raise NodeParamError("command_timeout_s", self.command_timeout_s, "0.01..60")
         if not 0 <= self.initial_gear <= 5:
@@ -110,6 +110,7 @@ class PlantNode(Node):
         self.period_ns = 1_000_000_000 // self.cfg.publish_rate_hz
         self.inputs = PlantInputs(target_gear=self.cfg.initial_gear)
         self.guard = InputGuard()
+        self.logged_rejections: set[tuple[str, str]] = set()
         self.last_input_wall_s = {name: time.monotonic() for name in PARTICIPANT_TOPICS}
         self.stale_inputs: set[str] = set()
         self.overruns = 0
@@ -124,7 +125,7 @@ class PlantNode(Node):
         if self.cfg.clock_mode == "lockstep":
             self.clock_pub = self.create_publisher(Clock, "/clock", COMMAND_QOS)
             self.gate = LockstepGate(self.cfg.lockstep_participants, self.cfg.lockstep_timeout_s)
-            self.gate.start_step(0, time.monotonic())
+            self.gate.start_step(0, time.monotonic(), timeout_s=self.cfg.lockstep_startup_timeout_s)
             self._publish_state()
             # Re-announce the current step until answered (covers discovery) and time out dead peers.
             self.create_timer(0.1, self._lockstep_tick)
@@ -140,8 +141,13 @@ class PlantNode(Node):
         problem = self.guard.check(msg, names)
         if problem:
             self.guard.rejected += 1
-            self.get_logger().warning(f"rejected {PARTICIPANT_TOPICS[source]}: {problem}; holding the last good value",
-                                      throttle_duration_sec=1.0)
+            text = f"rejected {PARTICIPANT_TOPICS[source]}: {problem}; holding the last good value"
+            kind = (source, problem.split("=")[0].split(" outside")[0])
+            if kind not in self.logged_rejections:   # each new kind of problem is always logged
+                self.logged_rejections.add(kind)
+                self.get_logger().warning(text)
+            else:
+                self.get_logger().warning(text, throttle_duration_sec=1.0)
             return False
         self.last_input_wall_s[source] = time.monotonic()
         if source in self.stale_inputs:
@@ -247,21 +253,7 @@ class PlantNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    rclpy.init(args=args)
-    node = None
-    try:
-        node = PlantNode()
-        rclpy.spin(node)
-    except (NodeParamError, ParameterError) as error:
-        print(f"plant: configuration error: {error}", file=sys.stderr)
-        sys.exit(2)
-    except (KeyboardInterrupt, ExternalShutdownException):
-        pass
-    finally:
-        if node is not None:
-            node.destroy_node()
-        if rclpy.ok():
-            rclpy.shutdown()
+    run_node("plant", PlantNode, (NodeParamError, ParameterError), args)
 
 
 if __name__ == "__main__":

@@ -2,7 +2,6 @@
 processes talk, and prove the sniffer works by seeing the same traffic on lo."""
 from __future__ import annotations
 
-import os
 import socket
 import struct
 import sys

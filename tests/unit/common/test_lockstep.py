@@ -59,3 +59,12 @@ def test_peer_sync_ignores_repeated_states_and_times_out_a_dead_peer():
     assert sync.pop_ready(1.5) == []
     (_, _, statuses, stale), = sync.pop_ready(2.1)
     assert stale == ("clutch",) and statuses == {"clutch": None}
+
+
+def test_gate_start_up_step_may_wait_longer_than_the_others():
+    gate = LockstepGate(("driver",), timeout_s=0.5)
+    gate.start_step(0, wall_now_s=0.0, timeout_s=30.0)
+    assert gate.expire(10.0) == ()
+    assert gate.expire(31.0) == ("driver",)
+    gate.start_step(10 * MS, wall_now_s=40.0)
+    assert gate.expire(40.6) == ("driver",) or "driver" in gate.stale

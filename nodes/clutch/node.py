@@ -1,0 +1,55 @@
+"""Clutch actuator logic node: plant state + driver input + shift status -> clutch command + status."""
+from __future__ import annotations
+
+from nodes.common.ros_env import apply_process_defaults
+
+apply_process_defaults()
+
+from dataclasses import dataclass  # noqa: E402
+from typing import Any  # noqa: E402
+
+
+from octavia_hil_interfaces.msg import (ClutchCommand, ClutchStatus, DriverInput,  # noqa: E402
+                                        PlantState as PlantStateMsg, ShiftStatus)
+
+from nodes.clutch.engagement import ClutchController, ClutchInputs  # noqa: E402
+from nodes.clutch.params import DEFAULT_PARAMS_PATH, load_params  # noqa: E402
+from nodes.clutch.regulation import DEFAULT_TABLE_PATH, RegulationTable  # noqa: E402
+from nodes.common.controller_node import ControllerNode  # noqa: E402
+from nodes.common.convert import fill_msg  # noqa: E402
+from nodes.common.ros_main import run_node  # noqa: E402
+from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
+
+
+@dataclass(frozen=True)
+class ClutchNodeConfig:
+    config_file: str = str(DEFAULT_PARAMS_PATH)
+    regulation_table_file: str = str(DEFAULT_TABLE_PATH)
+    clock_mode: str = "lockstep"
+    peer_timeout_s: float = 2.0
+
+
+class ClutchNode(ControllerNode):
+    def __init__(self) -> None:
+        super().__init__("clutch")
+        self.cfg = declare_and_read(self, ClutchNodeConfig)
+        self.controller = ClutchController(load_params(self.cfg.config_file),
+                                           RegulationTable.from_yaml(self.cfg.regulation_table_file))
+        self.setup_controller(clock_mode=self.cfg.clock_mode, peer_timeout_s=self.cfg.peer_timeout_s,
+                              state_type=PlantStateMsg,
+                              peers={"driver": ("/driver/input", DriverInput), "shift": ("/shift/status", ShiftStatus)},
+                              command=("/clutch/command", ClutchCommand), status=("/clutch/status", ClutchStatus))
+        self.get_logger().info(f"clutch controller up: {self.cfg.clock_mode}, table {self.cfg.regulation_table_file}")
+
+    def compute(self, now_s: float, state: Any, peers: dict[str, Any]) -> tuple[Any, Any]:
+        inputs = ClutchInputs.from_sources(state, peers.get("driver") or DriverInput(), peers.get("shift") or ShiftStatus())
+        out = self.controller.step(now_s, inputs)
+        return fill_msg(ClutchCommand(), out), fill_msg(ClutchStatus(), out)
+
+
+def main(args: list[str] | None = None) -> None:
+    run_node("clutch", ClutchNode, (NodeParamError, ValueError), args)
+
+
+if __name__ == "__main__":
+    main()

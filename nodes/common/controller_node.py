@@ -1,0 +1,81 @@
+"""The glue shared by the shift and clutch nodes: answer every plant state with a command.
+
+lockstep: a state is processed only when the peers' messages for the previous step are in
+(nodes/common/lockstep.PeerSync), the answer is stamped with the state's stamp, and a
+re-announced state gets the same answer again (never a second controller step). realtime: every
+state is answered at once with the newest peer messages.
+"""
+from __future__ import annotations
+
+import time
+from typing import Any
+
+from rclpy.node import Node
+
+from nodes.common.convert import ns_to_stamp, stamp_to_ns
+from nodes.common.lockstep import PeerSync
+from nodes.common.node_params import NodeParamError
+from nodes.plant.node import COMMAND_QOS
+
+
+class ControllerNode(Node):
+    """Subclasses set the topics and implement compute(now_s, state, peers) -> (command, status)."""
+
+    def setup_controller(self, *, clock_mode: str, peer_timeout_s: float, state_type: type,
+                         peers: dict[str, tuple[str, type]], command: tuple[str, type], status: tuple[str, type]) -> None:
+        if clock_mode not in ("lockstep", "realtime"):
+            raise NodeParamError("clock_mode", clock_mode, "'lockstep' or 'realtime'")
+        if not 0.05 <= peer_timeout_s <= 600:
+            raise NodeParamError("peer_timeout_s", peer_timeout_s, "0.05..600")
+        self.clock_mode = clock_mode
+        self.sync = PeerSync(tuple(peers), peer_timeout_s)
+        self.latest_peer: dict[str, Any] = {name: None for name in peers}
+        self.command_pub = self.create_publisher(command[1], command[0], COMMAND_QOS)
+        self.status_pub = self.create_publisher(status[1], status[0], COMMAND_QOS)
+        self.last_answer: tuple[int, Any, Any] | None = None
+        self.reported_stale: set[str] = set()
+        for name, (topic, msg_type) in peers.items():
+            self.create_subscription(msg_type, topic, lambda msg, n=name: self._on_peer(n, msg), COMMAND_QOS)
+        self.create_subscription(state_type, "/plant/state", self._on_state, COMMAND_QOS)
+        if clock_mode == "lockstep":
+            self.create_timer(0.1, self._release)  # peer time-outs are noticed even when nothing arrives
+
+    def compute(self, now_s: float, state: Any, peers: dict[str, Any]) -> tuple[Any, Any]:
+        raise NotImplementedError
+
+    def _on_peer(self, name: str, msg: Any) -> None:
+        self.latest_peer[name] = msg
+        if self.clock_mode == "lockstep":
+            self.sync.on_peer(name, stamp_to_ns(msg.header.stamp), msg)
+            self._release()
+
+    def _on_state(self, msg: Any) -> None:
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        if self.clock_mode == "realtime":
+            self._answer(stamp_ns, msg, dict(self.latest_peer))
+            return
+        if not self.sync.on_state(stamp_ns, msg, time.monotonic()):
+            if self.last_answer is not None and self.last_answer[0] == stamp_ns:
+                self._publish(*self.last_answer[1:])  # the plant re-announced: repeat, don't re-step
+            return
+        self._release()
+
+    def _release(self) -> None:
+        for stamp_ns, state, peers, stale in self.sync.pop_ready(time.monotonic()):
+            new = set(stale) - self.reported_stale
+            if new:
+                self.get_logger().error(f"no message from {', '.join(sorted(new))} for the previous step: "
+                                        "going on with its last known value")
+            self.reported_stale = set(stale)
+            self._answer(stamp_ns, state, peers)
+
+    def _answer(self, stamp_ns: int, state: Any, peers: dict[str, Any]) -> None:
+        command, status = self.compute(stamp_ns / 1e9, state, peers)
+        ns_to_stamp(stamp_ns, command.header.stamp)
+        ns_to_stamp(stamp_ns, status.header.stamp)
+        self.last_answer = (stamp_ns, command, status)
+        self._publish(command, status)
+
+    def _publish(self, command: Any, status: Any) -> None:
+        self.status_pub.publish(status)   # status first: peers may wait on it for the next step
+        self.command_pub.publish(command)

@@ -1,0 +1,76 @@
+"""Shift controller node: plant state + driver input + clutch status -> gear command + shift status."""
+from __future__ import annotations
+
+from nodes.common.ros_env import apply_process_defaults
+
+apply_process_defaults()
+
+from dataclasses import dataclass, fields  # noqa: E402
+from pathlib import Path  # noqa: E402
+from typing import Any  # noqa: E402
+
+
+from octavia_hil_interfaces.msg import (ClutchStatus, DriverInput, GearCommand,  # noqa: E402
+                                        PlantState as PlantStateMsg, ShiftStatus)
+
+from nodes.common.controller_node import ControllerNode  # noqa: E402
+from nodes.common.convert import fill_msg  # noqa: E402
+from nodes.common.ros_main import run_node  # noqa: E402
+from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
+from nodes.shift.params import DEFAULT_PARAMS_FILE, load_shift_params  # noqa: E402
+from nodes.shift.state_machine import ShiftController, ShiftInputs  # noqa: E402
+from nodes.shift.strategy import make_strategy  # noqa: E402
+
+
+@dataclass(frozen=True)
+class ShiftNodeConfig:
+    config_file: str = str(DEFAULT_PARAMS_FILE)
+    strategy: str = ""            # "" = as the config file says; else eline | fuzzy
+    clock_mode: str = "lockstep"
+    peer_timeout_s: float = 2.0
+
+    def validate(self) -> None:
+        if self.strategy not in ("", "eline", "fuzzy"):
+            raise NodeParamError("strategy", self.strategy, "'eline', 'fuzzy' or '' (config file)")
+
+
+def shift_inputs(state: Any, driver: Any, clutch: Any) -> ShiftInputs:
+    """ShiftInputs by field name from the three messages (missing peers keep the defaults)."""
+    values: dict[str, Any] = {}
+    for f in fields(ShiftInputs):
+        if f.name == "clutch_phase":
+            if clutch is not None:
+                values[f.name] = clutch.phase
+            continue
+        for source in (state, driver, clutch):
+            if source is not None and hasattr(source, f.name):
+                values[f.name] = getattr(source, f.name)
+                break
+    return ShiftInputs(**values)
+
+
+class ShiftNode(ControllerNode):
+    def __init__(self) -> None:
+        super().__init__("shift")
+        self.cfg = declare_and_read(self, ShiftNodeConfig)
+        self.cfg.validate()
+        overrides = {"strategy": self.cfg.strategy} if self.cfg.strategy else {}
+        params = load_shift_params(Path(self.cfg.config_file), **overrides)
+        self.controller = ShiftController(params, make_strategy(params))
+        self.setup_controller(clock_mode=self.cfg.clock_mode, peer_timeout_s=self.cfg.peer_timeout_s,
+                              state_type=PlantStateMsg,
+                              peers={"driver": ("/driver/input", DriverInput), "clutch": ("/clutch/status", ClutchStatus)},
+                              command=("/shift/gear_command", GearCommand), status=("/shift/status", ShiftStatus))
+        self.get_logger().info(f"shift controller up: strategy {params.strategy}, {self.cfg.clock_mode}")
+
+    def compute(self, now_s: float, state: Any, peers: dict[str, Any]) -> tuple[Any, Any]:
+        out = self.controller.step(now_s, shift_inputs(state, peers.get("driver"), peers.get("clutch")))
+        return fill_msg(GearCommand(), out.gear_command), fill_msg(ShiftStatus(), out.status)
+
+
+def main(args: list[str] | None = None) -> None:
+    run_node("shift", ShiftNode, (NodeParamError, ValueError), args)
+
+
+if __name__ == "__main__":
+    main()
