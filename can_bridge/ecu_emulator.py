@@ -1,0 +1,157 @@
+"""Engine ECU (01) + ABS (03) emulation on one bus: DBC broadcast and TP 2.0/KWP2000 diagnostics.
+
+``EcuEmulator`` is the pure glue the ROS node wraps: feed it PlantStates and received frames,
+call ``poll`` regularly. The CLI feeds it from a synthetic trajectory (no ROS), for
+multi-process tests and demos: ``python -m can_bridge.ecu_emulator -i remote -c ws://...``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+import threading
+import time
+from types import FrameType
+from typing import Callable
+
+import can
+
+from can_bridge.broadcaster import Broadcaster
+from can_bridge.bus_factory import add_bus_arguments, choose_bus, open_bus
+from can_bridge.dbc_codec import DbcCodec, frame_key
+from can_bridge.errors import CanBridgeError
+from can_bridge.groups import GroupTable, load_default_tables
+from can_bridge.kwp2000 import KwpServer
+from can_bridge.params import BridgeParams
+from can_bridge.safety import TxGuard
+from can_bridge.signals import SignalMapper
+from can_bridge.synthetic import SCENARIOS
+from can_bridge.tp20 import Frame, Tp20Server, Tp20ServerParams
+from can_bridge.uds_server import UDS_IDS, UdsIsoTpEndpoint, UdsServer
+from nodes.plant.state import PlantState
+
+
+class EcuEmulator:
+    """Broadcaster + KWP2000 servers for each group table + one TP 2.0 server, sharing one bus.
+
+    ``send`` is the raw bus send; every frame goes through a TxGuard (our IDs only, rate
+    limit, listen-only). ``clock`` is monotonic seconds.
+    """
+
+    def __init__(self, send: Callable[[can.Message], None], clock: Callable[[], float] = time.monotonic,
+                 codec: DbcCodec | None = None, params: BridgeParams | None = None,
+                 tables: dict[int, GroupTable] | None = None, tp20_params: Tp20ServerParams = Tp20ServerParams(),
+                 listen_only: bool = False, max_tx_rate_hz: float = 5000.0,
+                 lateness_sink: Callable[[str, float], None] | None = None) -> None:
+        self.codec = codec or DbcCodec()
+        self._clock = clock
+        self._state = PlantState()
+        self.mapper = SignalMapper(self.codec, params or BridgeParams.load())
+        tables = tables if tables is not None else load_default_tables()
+        self.kwp = {address: KwpServer(table, lambda: self._state) for address, table in tables.items()}
+        self.tp20 = Tp20Server({a: s.handle for a, s in self.kwp.items()}, tp20_params)
+        allowed = {frame_key(s.frame_id, s.is_extended_id) for s in self.codec.specs}
+        allowed |= {frame_key(i, False) for i in self.tp20.response_ids()}
+        allowed |= {frame_key(UDS_IDS[a][1], False) for a in self.kwp if a in UDS_IDS}
+        self.guard = TxGuard(send, allowed, max_rate_hz=max_tx_rate_hz, listen_only=listen_only, clock=clock)
+        self.uds = {UDS_IDS[a][0]: UdsIsoTpEndpoint(UdsServer(k), *UDS_IDS[a], send=self._guarded_send)
+                    for a, k in self.kwp.items() if a in UDS_IDS}
+        # nothing is broadcast before the first update_state: no plant, no frames
+        self.broadcaster = Broadcaster(self.codec, clock, self.guard, lateness_sink=lateness_sink)
+
+    def update_state(self, state: PlantState) -> None:
+        """The newest plant state: broadcast values and measuring blocks come from it."""
+        self._state = state
+        self.broadcaster.update(self.mapper.map(state))
+
+    def on_message(self, message: can.Message) -> None:
+        """A received frame: diagnostic requests are answered, the rest is not ours to handle."""
+        if message.is_extended_id or message.is_error_frame or message.is_remote_frame:
+            return
+        if self.tp20.listens_to(message.arbitration_id):
+            self._send_frames(self.tp20.feed(self._clock(), Frame(message.arbitration_id, bytes(message.data))))
+        endpoint = self.uds.get(message.arbitration_id)
+        if endpoint is not None:
+            endpoint.feed(message)
+            endpoint.process()
+
+    def poll(self) -> float:
+        """Send due broadcast frames and TP 2.0 retransmissions; returns the next due time."""
+        self._send_frames(self.tp20.poll(self._clock()))
+        for endpoint in self.uds.values():
+            endpoint.process()
+        return self.broadcaster.poll()
+
+    def _guarded_send(self, message: can.Message) -> None:
+        try:
+            self.guard(message)
+        except can.CanError:
+            pass  # a lost diagnostic frame is recovered by the transport (TP 2.0 ACK / ISO-TP timeout)
+
+    def _send_frames(self, frames: list[Frame]) -> None:
+        for frame in frames:
+            self._guarded_send(can.Message(arbitration_id=frame.arbitration_id, is_extended_id=False, data=frame.data))
+
+    def health(self) -> dict[str, object]:
+        """Counters for diagnostics (see health.py)."""
+        return {"tx": dict(self.broadcaster.counters.tx), "late": dict(self.broadcaster.counters.late),
+                "skipped_cycles": dict(self.broadcaster.counters.skipped_cycles),
+                "clamped": dict(self.mapper.clamp_counts), "tp20": vars(self.tp20.counters).copy(),
+                "tp20_open_channels": self.tp20.open_channels, "guard": vars(self.guard.counters).copy()}
+
+
+def run(bus: can.BusABC, emulator: EcuEmulator, scenario: Callable[[float], PlantState],
+        stop: threading.Event, state_period_s: float = 0.01) -> None:
+    """Single-threaded loop: receive until the next frame is due, poll, refresh the state."""
+    start = time.monotonic()
+    next_state = start
+    while not stop.is_set():
+        now = time.monotonic()
+        if now >= next_state:
+            emulator.update_state(scenario(now - start))
+            next_state += state_period_s
+        next_due = min(emulator.poll(), next_state)
+        timeout = max(0.0, next_due - time.monotonic())
+        message = bus.recv(timeout)
+        while message is not None:
+            emulator.on_message(message)
+            message = bus.recv(0.0)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m can_bridge.ecu_emulator", description=__doc__.splitlines()[0])
+    add_bus_arguments(parser)
+    parser.add_argument("--scenario", choices=sorted(SCENARIOS), default="drive")
+    parser.add_argument("--duration", type=float, default=0.0, help="seconds to run (0 = until SIGTERM)")
+    parser.add_argument("--listen-only", action="store_true")
+    parser.add_argument("--allow-real-bus", action="store_true", help="permit a non-virtual interface")
+    parser.add_argument("--health-file", default=None, help="write the health counters as JSON at exit")
+    args = parser.parse_args(argv)
+    stop = threading.Event()
+
+    def on_signal(_signum: int, _frame: FrameType | None) -> None:
+        stop.set()
+
+    signal.signal(signal.SIGTERM, on_signal)
+    signal.signal(signal.SIGINT, on_signal)
+    try:
+        bus = open_bus(choose_bus(args.interface, args.channel, args.bitrate), allow_real_bus=args.allow_real_bus)
+    except CanBridgeError as exc:
+        print(f"ecu_emulator: {exc}", file=sys.stderr)
+        raise SystemExit(2) from exc
+    if args.duration > 0:
+        timer = threading.Timer(args.duration, stop.set)
+        timer.daemon = True
+        timer.start()
+    with bus:
+        emulator = EcuEmulator(bus.send, listen_only=args.listen_only)
+        print("ecu_emulator: ready", flush=True)
+        run(bus, emulator, SCENARIOS[args.scenario], stop)
+        if args.health_file:
+            with open(args.health_file, "w", encoding="utf-8") as f:
+                json.dump(emulator.health(), f, indent=1)
+
+
+if __name__ == "__main__":
+    main()

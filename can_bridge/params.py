@@ -1,0 +1,82 @@
+"""Validated parameters of the CAN bridge, loaded from YAML (``data/bridge.yaml``).
+
+Errors name the key and its allowed range, so a bad file is fixed without reading code.
+"""
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, fields
+from pathlib import Path
+from typing import Any, Mapping
+
+import yaml
+
+from can_bridge.errors import ConfigError
+
+DEFAULT_PARAMS_PATH: Path = Path(__file__).resolve().parent / "data" / "bridge.yaml"
+
+
+def require_number(mapping: Mapping[str, Any], key: str, low: float, high: float,
+                   source: str) -> float:
+    """``mapping[key]`` as a float in [low, high], or a ConfigError naming key and range."""
+    if key not in mapping:
+        raise ConfigError(f"{source}: missing key {key!r} (allowed range [{low:g}, {high:g}])")
+    value = mapping[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise ConfigError(f"{source}: {key}={value!r} is not a number in [{low:g}, {high:g}]")
+    if not low <= value <= high:
+        raise ConfigError(f"{source}: {key}={value:g} outside the allowed range [{low:g}, {high:g}]")
+    return float(value)
+
+
+def reject_unknown(mapping: Mapping[str, Any], allowed: tuple[str, ...], source: str) -> None:
+    """Refuse keys a dataclass does not declare (a typo would otherwise be silently ignored)."""
+    unknown = sorted(set(mapping) - set(allowed))
+    if unknown:
+        raise ConfigError(f"{source}: unknown keys {unknown}; allowed: {sorted(allowed)}")
+
+
+@dataclass(frozen=True)
+class BridgeParams:
+    """How plant quantities become bus signals.
+
+    dynamic_wheel_radius_m: r_dyn, wheel speed v = omega * r_dyn (seed 000: 0.308 m).
+    motor2_max_torque_nm: the max torque Motor_2 announces (10 Nm steps) that scales Motor_1's
+    % torques; it must not be below the engine's peak (ORNL 1.9 TDI map: 217 Nm).
+    """
+
+    dynamic_wheel_radius_m: float = 0.308
+    motor2_max_torque_nm: float = 220.0
+    idle_pedal_max: float = 0.02
+    kickdown_pedal_min: float = 0.99
+    clutch_switch_travel_mm: float = 1.0
+    brake_light_pedal_min: float = 0.02
+
+    @classmethod
+    def from_mapping(cls, mapping: Mapping[str, Any], source: str = "bridge params") -> "BridgeParams":
+        """Validate a plain mapping (from YAML or ROS parameters); absent keys keep their defaults."""
+        reject_unknown(mapping, tuple(f.name for f in fields(cls)), source)
+        mapping = {**asdict(cls()), **mapping}
+        params = cls(
+            dynamic_wheel_radius_m=require_number(mapping, "dynamic_wheel_radius_m", 0.2, 0.5, source),
+            motor2_max_torque_nm=require_number(mapping, "motor2_max_torque_nm", 10.0, 630.0, source),
+            idle_pedal_max=require_number(mapping, "idle_pedal_max", 0.0, 0.2, source),
+            kickdown_pedal_min=require_number(mapping, "kickdown_pedal_min", 0.5, 1.0, source),
+            clutch_switch_travel_mm=require_number(mapping, "clutch_switch_travel_mm", 0.0, 40.0, source),
+            brake_light_pedal_min=require_number(mapping, "brake_light_pedal_min", 0.0, 1.0, source),
+        )
+        if params.motor2_max_torque_nm % 10.0 != 0.0:
+            raise ConfigError(f"{source}: motor2_max_torque_nm={params.motor2_max_torque_nm:g} "
+                              "must be a multiple of 10 in [10, 630] (Motor_2 resolution 10 Nm)")
+        return params
+
+    @classmethod
+    def load(cls, path: Path = DEFAULT_PARAMS_PATH) -> "BridgeParams":
+        """Read and validate a YAML file."""
+        try:
+            mapping = yaml.safe_load(Path(path).read_text(encoding="utf-8"))
+        except (OSError, yaml.YAMLError) as exc:
+            raise ConfigError(f"cannot read {path}: {exc}") from exc
+        if not isinstance(mapping, dict):
+            raise ConfigError(f"{path}: expected a mapping of parameters")
+        return cls.from_mapping(mapping, str(path))

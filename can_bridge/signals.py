@@ -1,0 +1,128 @@
+"""PlantState -> physical values of every DBC signal, in bus units.
+
+Values outside a signal's DBC range are clamped to it and counted (a plant excursion must
+never stop the broadcast); the codec stays strict for everything else.
+"""
+from __future__ import annotations
+
+import logging
+import math
+
+from can_bridge.dbc_codec import DbcCodec
+from can_bridge.params import BridgeParams
+from nodes.plant.state import PlantState
+
+LOG = logging.getLogger(__name__)
+
+STANDARD_GRAVITY_M_S2 = 9.80665
+RAD_S_TO_RPM = 60.0 / (2.0 * math.pi)
+M_S_TO_KM_H = 3.6
+
+FrameValues = dict[str, dict[str, float]]
+
+
+def wheel_speed_km_h(wheel_speed_rad_s: float, dynamic_radius_m: float) -> float:
+    """Wheel speed as the ABS reports it: |omega| * r_dyn (sensors do not see direction)."""
+    return abs(wheel_speed_rad_s) * dynamic_radius_m * M_S_TO_KM_H
+
+
+def sign_and_magnitude(value: float) -> tuple[float, float]:
+    """(sign bit, magnitude) of a PQ sign-magnitude signal: sign 1 = negative."""
+    return (1.0 if value < 0.0 else 0.0), abs(value)
+
+
+class SignalMapper:
+    """Maps a PlantState to {message: {signal: value}} for the broadcaster.
+
+    Stateful only for the steering rate (difference of successive steering angles).
+    ``clamp_counts`` counts clamped values per ``Message.Signal``.
+    """
+
+    def __init__(self, codec: DbcCodec, params: BridgeParams) -> None:
+        self._codec = codec
+        self._params = params
+        self._ranges = {(s.name, sig): codec.signal_range(s.name, sig)
+                        for s in codec.specs for sig in s.signal_names}
+        self.clamp_counts: dict[str, int] = {}
+        self._previous_steering: tuple[float, float] | None = None
+
+    def _clamp(self, message: str, signal: str, value: float) -> float:
+        low, high = self._ranges[(message, signal)]
+        if not math.isfinite(value):
+            clamped = low
+        elif value < low:
+            clamped = low
+        elif value > high:
+            clamped = high
+        else:
+            return value
+        key = f"{message}.{signal}"
+        count = self.clamp_counts.get(key, 0) + 1
+        self.clamp_counts[key] = count
+        if count == 1 or count % 1000 == 0:
+            LOG.warning("%s=%r outside [%g, %g], clamped (%d times)", key, value, low, high, count)
+        return clamped
+
+    def _steering_rate_deg_s(self, state: PlantState) -> float:
+        angle_deg = math.degrees(state.steering_wheel_angle_rad)
+        previous = self._previous_steering
+        self._previous_steering = (state.time_s, angle_deg)
+        if previous is None or state.time_s <= previous[0]:
+            return 0.0
+        return (angle_deg - previous[1]) / (state.time_s - previous[0])
+
+    def map(self, state: PlantState) -> FrameValues:
+        """Physical values of every message, clamped into the DBC ranges."""
+        p = self._params
+        torque_scale = 100.0 / p.motor2_max_torque_nm
+        torque_pct = state.engine_torque_nm * torque_scale
+        pedal_pct = state.accelerator_pedal * 100.0
+        r_dyn = p.dynamic_wheel_radius_m
+        speed_km_h = abs(state.vehicle_speed_m_s) * M_S_TO_KM_H
+        yaw_sign, yaw_deg_s = sign_and_magnitude(math.degrees(state.yaw_rate_rad_s))
+        angle_sign, angle_deg = sign_and_magnitude(math.degrees(state.steering_wheel_angle_rad))
+        rate_sign, rate_deg_s = sign_and_magnitude(self._steering_rate_deg_s(state))
+        raw: FrameValues = {
+            "Motor_1": {
+                "Idle_Switch": float(state.accelerator_pedal <= p.idle_pedal_max),
+                "Kickdown_Switch": float(state.accelerator_pedal >= p.kickdown_pedal_min),
+                "Clutch_Switch": float(state.clutch_release_travel_mm > p.clutch_switch_travel_mm),
+                "Inner_Torque": max(torque_pct, 0.0),
+                "Engine_Speed": state.engine_speed_rad_s * RAD_S_TO_RPM,
+                "Torque_Without_Intervention": max(torque_pct, 0.0),
+                "Accelerator_Pedal": pedal_pct,
+                "Mech_Loss_Torque": max(-torque_pct, 0.0),
+                "Driver_Demand_Torque": state.accelerator_pedal * state.engine_max_torque_nm * torque_scale,
+            },
+            "Motor_2": {
+                "Multiplex": 3.0,
+                "Max_Torque": p.motor2_max_torque_nm,
+                "Coolant_Temperature": state.coolant_temp_c,
+                "Brake_Light_Switch": float(state.brake_pedal >= p.brake_light_pedal_min),
+            },
+            "Motor_3": {"Raw_Pedal": pedal_pct},
+            "Bremse_1": {"Vehicle_Speed": speed_km_h},
+            "Bremse_2": {"Lateral_Acceleration": state.lateral_accel_m_s2 / STANDARD_GRAVITY_M_S2},
+            "Bremse_3": {
+                "Wheel_Speed_FL": wheel_speed_km_h(state.wheel_speed_fl_rad_s, r_dyn),
+                "Wheel_Speed_FR": wheel_speed_km_h(state.wheel_speed_fr_rad_s, r_dyn),
+                "Wheel_Speed_RL": wheel_speed_km_h(state.wheel_speed_rl_rad_s, r_dyn),
+                "Wheel_Speed_RR": wheel_speed_km_h(state.wheel_speed_rr_rad_s, r_dyn),
+            },
+            "Bremse_5": {"Yaw_Rate": yaw_deg_s, "Yaw_Rate_Sign": yaw_sign},
+            "Lenkwinkel_1": {
+                "Steering_Angle": angle_deg, "Steering_Angle_Sign": angle_sign,
+                "Steering_Rate": rate_deg_s, "Steering_Rate_Sign": rate_sign,
+            },
+            "Kombi_1": {"Vehicle_Speed": speed_km_h},
+            "HIL_Gearbox_1": {
+                "Gear_Engaged": float(state.gear_engaged),
+                "Gear_Target": float(state.gear_target),
+                "Release_Travel": state.clutch_release_travel_mm,
+                "Sync_Phase": float(state.synchronizer_phase),
+                "Clutch_Locked": float(state.clutch_locked),
+                "Sleeve_Position": state.sleeve_position_mm,
+            },
+        }
+        return {message: {signal: self._clamp(message, signal, value) for signal, value in values.items()}
+                for message, values in raw.items()}

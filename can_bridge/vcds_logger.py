@@ -1,0 +1,126 @@
+"""A VAG-COM-style measuring-block logger: TP 2.0 channel, up to 3 groups round-robin, VCDS CSV.
+
+``python -m can_bridge.vcds_logger -i remote -c ws://127.0.0.1:PORT/ --address 03 --groups 1,5
+--duration 10 --output log.csv`` prints the achieved rate per group as JSON lines at the end.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+import threading
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+import can
+
+from can_bridge import measuring_blocks
+from can_bridge.bus_factory import add_bus_arguments, choose_bus, open_bus
+from can_bridge.errors import CanBridgeError, ProtocolError
+from can_bridge.kwp2000 import parse_group_answer
+from can_bridge.tp20_tester import Tp20Client
+from can_bridge.vcds_csv import GroupColumns, VcdsCsvWriter
+
+FORMULA_UNITS = {k: f.unit for k, f in measuring_blocks.FORMULAS.items()}
+
+
+@dataclass
+class GroupRate:
+    group: int
+    samples: int
+    rate_hz: float
+
+
+def connect_with_retry(bus: can.BusABC, address: int, rx_id: int, timeout_s: float) -> Tp20Client:
+    """Open the TP 2.0 channel, retrying setup until ``timeout_s`` (the ECU may still be starting)."""
+    deadline = time.monotonic() + timeout_s
+    while True:
+        client = Tp20Client(bus, address, rx_id)
+        try:
+            client.connect(timeout_s=min(0.5, max(0.05, deadline - time.monotonic())))
+            return client
+        except ProtocolError:
+            if time.monotonic() >= deadline:
+                raise
+
+
+def read_group(client: Tp20Client, group: int) -> list[tuple[int, int, int]]:
+    answer = client.request(bytes((0x21, group)))
+    if answer[0] == 0x7F:
+        raise ProtocolError(f"group {group:03d} refused: {answer.hex(' ')}")
+    number, entries = parse_group_answer(answer)
+    if number != group:
+        raise ProtocolError(f"asked for group {group:03d}, got {number:03d}")
+    return entries
+
+
+def log(bus: can.BusABC, address: int, groups: list[int], duration_s: float, output: Path,
+        rx_id: int = 0x300, connect_timeout_s: float = 10.0, interval_s: float = 0.0,
+        stop: threading.Event | None = None) -> list[GroupRate]:
+    """Poll ``groups`` round-robin for ``duration_s``; write the CSV; return the rates."""
+    if not 1 <= len(groups) <= 3:
+        raise ValueError(f"VCDS polls 1..3 groups at once, got {groups}")
+    stop = stop or threading.Event()
+    client = connect_with_retry(bus, address, rx_id, connect_timeout_s)
+    try:
+        session = client.request(bytes((0x10, 0x89)))
+        if session[:1] != b"\x50":
+            raise ProtocolError(f"diagnostic session refused: {session.hex(' ')}")
+        ident = client.request(bytes((0x1A, 0x9B)))
+        part_number = ident[2:14].decode("ascii", "replace").strip() if ident[:1] == b"\x5a" else ""
+        component = ident[14:34].decode("ascii", "replace").strip() if ident[:1] == b"\x5a" else ""
+        first = [read_group(client, g) for g in groups]
+        columns = [GroupColumns(g, tuple(f"Field {i + 1}" for i in range(len(e))),
+                                tuple(FORMULA_UNITS[t] for t, _, _ in e)) for g, e in zip(groups, first)]
+        counts = [0] * len(groups)
+        with open(output, "w", encoding="utf-8", newline="") as stream:
+            writer = VcdsCsvWriter(stream, part_number, component, columns)
+            start = time.monotonic()
+            while not stop.is_set() and time.monotonic() - start < duration_s:
+                round_start = time.monotonic()
+                samples = []
+                for i, group in enumerate(groups):
+                    entries = read_group(client, group)
+                    samples.append((time.monotonic() - start, [measuring_blocks.decode(*e) for e in entries]))
+                    counts[i] += 1
+                writer.write_row(samples)
+                if interval_s > 0:
+                    stop.wait(max(0.0, interval_s - (time.monotonic() - round_start)))
+            elapsed = time.monotonic() - start
+        return [GroupRate(g, n, n / elapsed if elapsed > 0 else 0.0) for g, n in zip(groups, counts)]
+    finally:
+        client.close()
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m can_bridge.vcds_logger", description=__doc__.splitlines()[0])
+    add_bus_arguments(parser)
+    parser.add_argument("--address", type=lambda s: int(s, 16), default=0x01, help="control unit, hex (01, 03)")
+    parser.add_argument("--groups", default="1", help="up to 3 group numbers, comma separated")
+    parser.add_argument("--duration", type=float, default=10.0, help="seconds to log")
+    parser.add_argument("--output", type=Path, required=True)
+    parser.add_argument("--rx-id", type=lambda s: int(s, 0), default=0x300, help="ID the ECU answers on")
+    parser.add_argument("--interval", type=float, default=0.0, help="minimum seconds per round (0 = as fast as possible)")
+    parser.add_argument("--connect-timeout", type=float, default=10.0)
+    args = parser.parse_args(argv)
+    try:
+        groups = [int(g) for g in args.groups.split(",")]
+        bus = open_bus(choose_bus(args.interface, args.channel, args.bitrate))
+    except (ValueError, CanBridgeError) as exc:
+        print(f"vcds_logger: {exc}", file=sys.stderr)
+        raise SystemExit(2) from exc
+    with bus:
+        try:
+            rates = log(bus, args.address, groups, args.duration, args.output, args.rx_id,
+                        args.connect_timeout, args.interval)
+        except (CanBridgeError, ValueError) as exc:
+            print(f"vcds_logger: {exc}", file=sys.stderr)
+            raise SystemExit(1) from exc
+    for rate in rates:
+        print(json.dumps({"address": f"{args.address:02X}", "group": rate.group, "samples": rate.samples,
+                          "rate_hz": round(rate.rate_hz, 3)}))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,74 @@
+"""The CAN bridge node between ROS and a bus shared by processes (the embedded default)."""
+from __future__ import annotations
+
+import math
+import time
+
+import can
+import pytest
+
+pytestmark = pytest.mark.graph
+
+
+@pytest.fixture
+def embedded_bus():
+    from can_bridge.embedded_bus import EmbeddedBusServer
+
+    server = EmbeddedBusServer()
+    url = server.start()
+    yield url
+    server.stop()
+
+
+def test_plant_state_goes_out_as_dbc_frames_and_bus_frames_come_back_decoded(procs, domain_id, embedded_bus):
+    from octavia_hil_interfaces.msg import CanFrame, MeasuredVehicleData, PlantState
+
+    from can_bridge.dbc_codec import DbcCodec
+    from tests.graph.probe import Probe
+
+    codec = DbcCodec()
+    probe = Probe(domain_id)
+    bus = can.Bus(embedded_bus, interface="remote")
+    try:
+        measured = probe.subscribe(MeasuredVehicleData, "/can/measured")
+        raw = probe.subscribe(CanFrame, "/can/rx")
+        state_pub = probe.publisher(PlantState, "/plant/state")
+        procs.node("can_bridge", "can_bridge.node", {"interface": "remote", "channel": embedded_bus})
+        state = PlantState(engine_speed_rad_s=2000 * math.pi / 30, accelerator_pedal=0.4, engine_running=True,
+                           wheel_speed_fl_rad_s=20.0, wheel_speed_fr_rad_s=20.5, wheel_speed_rl_rad_s=19.5,
+                           wheel_speed_rr_rad_s=19.8, vehicle_speed_m_s=6.2, gear_engaged=2)
+        seen: dict[str, dict[str, float]] = {}
+
+        def frames_reflect_state() -> bool:
+            state_pub.publish(state)
+            message = bus.recv(0.02)
+            while message is not None:
+                spec = codec.spec_for_id(message.arbitration_id, message.is_extended_id)
+                if spec is not None:
+                    seen[spec.name] = codec.decode(message.arbitration_id, message.is_extended_id, bytes(message.data)).values
+                message = bus.recv(0.0)
+            motor = seen.get("Motor_1")
+            return motor is not None and abs(motor["Engine_Speed"] - 2000.0) < 1.0 and "Bremse_3" in seen
+        probe.wait_for(frames_reflect_state, 60.0, "Motor_1 at 2000 rpm on the bus")
+        assert seen["Motor_1"]["Accelerator_Pedal"] == pytest.approx(40.0, abs=0.4)
+        wheel_fl_km_h = 20.0 * 0.308 * 3.6
+        fl_signal = next(v for k, v in seen["Bremse_3"].items() if "FL" in k.upper() or "VL" in k.upper())
+        assert fl_signal == pytest.approx(wheel_fl_km_h, abs=0.02)
+
+        # A frame arriving on the bus (as from a replayed log) is decoded into /can/measured.
+        payload = codec.encode("Motor_1", {**seen["Motor_1"], "Engine_Speed": 3100.0})
+        injected = can.Message(arbitration_id=0x280, is_extended_id=False, data=payload)
+        deadline = time.monotonic() + 30
+
+        def decoded() -> bool:
+            if time.monotonic() < deadline:
+                bus.send(injected)
+            return any(abs(m.engine_speed_rpm - 3100.0) < 0.5 for m in measured)
+        probe.wait_for(decoded, 40.0, "the injected Motor_1 on /can/measured")
+        probe.wait_for(lambda: any(f.id == 0x280 and bytes(f.data) == payload for f in raw), 10.0,
+                       "the injected frame on /can/rx")
+        got = next(m for m in measured if abs(m.engine_speed_rpm - 3100.0) < 0.5)
+        assert got.header.stamp.sec > 0, "stamped with the frame's bus timestamp"
+    finally:
+        bus.shutdown()
+        probe.close()

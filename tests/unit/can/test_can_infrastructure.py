@@ -1,0 +1,178 @@
+"""Bus choice order, safety (interfaces, allow-list, listen-only, rate limit), health and outages,
+the embedded python-can-remote bus (library and CLI)."""
+from __future__ import annotations
+
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import can
+import pytest
+
+from can_bridge.broadcaster import BroadcastCounters
+from can_bridge.bus_factory import choose_bus, open_bus
+from can_bridge.dbc_codec import frame_key
+from can_bridge.embedded_bus import EmbeddedBusServer
+from can_bridge.errors import BusConfigError, SafetyError
+from can_bridge.health import ERROR, OK, WARN, BackoffPolicy, BusSupervisor, HealthInputs, health_report
+from can_bridge.safety import TxGuard, check_interface, is_virtual
+
+REPO = Path(__file__).resolve().parents[3]
+
+
+def test_bus_choice_order(tmp_path: Path) -> None:
+    no_ini, no_vcan = tmp_path / "none.ini", tmp_path / "no_vcan0"
+    env = {"CAN_INTERFACE": "virtual", "CAN_CHANNEL": "envchan", "CAN_BITRATE": "500000"}
+    assert choose_bus("socketcan", "vcan1", env=env, config_file=no_ini).source == "args"
+    choice = choose_bus(env=env, config_file=no_ini)
+    assert (choice.interface, choice.channel, choice.bitrate, choice.source) == ("virtual", "envchan", 500000, "env")
+    ini = tmp_path / "can.ini"
+    ini.write_text("[default]\ninterface = virtual\nchannel = inichan\n")
+    assert choose_bus(env={}, config_file=ini, vcan_path=no_vcan).channel == "inichan"
+    vcan = tmp_path / "vcan0"
+    vcan.mkdir()
+    assert choose_bus(env={}, config_file=no_ini, vcan_path=vcan).channel == "vcan0"
+    port_file = tmp_path / "port"
+    with pytest.raises(BusConfigError, match="embedded_bus"):
+        choose_bus(env={}, config_file=no_ini, vcan_path=no_vcan, port_file=port_file)
+    port_file.write_text("45678\n")
+    embedded = choose_bus(env={}, config_file=no_ini, vcan_path=no_vcan, port_file=port_file)
+    assert (embedded.interface, embedded.channel, embedded.source) == ("remote", "ws://127.0.0.1:45678/", "embedded")
+    with pytest.raises(BusConfigError, match="both -i and -c"):
+        choose_bus("virtual", None, env={})
+
+
+@pytest.mark.parametrize(("interface", "channel", "virtual"), [
+    ("virtual", "x", True), ("socketcan", "vcan0", True), ("socketcan", "can0", False),
+    ("pcan", "PCAN_USBBUS1", False), ("kvaser", 0, False), ("remote", "ws://127.0.0.1:5/", True),
+    ("remote", "ws://192.168.1.20:54701/", False),
+])
+def test_only_virtual_interfaces_unless_allowed(interface: str, channel: str, virtual: bool) -> None:
+    assert is_virtual(interface, channel) is virtual
+    if virtual:
+        check_interface(interface, channel)
+    else:
+        with pytest.raises(SafetyError, match="not a virtual bus"):
+            check_interface(interface, channel)
+        check_interface(interface, channel, allow_real_bus=True)
+
+
+def test_open_bus_refuses_a_real_interface_before_touching_it() -> None:
+    from can_bridge.bus_factory import BusChoice
+    with pytest.raises(SafetyError):
+        open_bus(BusChoice("pcan", "PCAN_USBBUS1", 500000, "args"))
+
+
+def test_tx_guard_allow_list_listen_only_and_rate_limit() -> None:
+    now = [0.0]
+    sent: list[can.Message] = []
+    guard = TxGuard(sent.append, {frame_key(0x280, False)}, max_rate_hz=100.0, burst=10, clock=lambda: now[0])
+    with pytest.raises(SafetyError, match="0x123"):
+        guard(can.Message(arbitration_id=0x123, is_extended_id=False))
+    with pytest.raises(SafetyError):
+        guard(can.Message(arbitration_id=0x280, is_extended_id=True))
+    for _ in range(1000):  # 1000 frames over 1 s against 100/s + burst 10
+        guard(can.Message(arbitration_id=0x280, is_extended_id=False))
+        now[0] += 0.001
+    assert 105 <= len(sent) <= 111 and guard.counters.rate_limited == 1000 - len(sent)
+    guard.listen_only = True
+    guard(can.Message(arbitration_id=0x280, is_extended_id=False))
+    assert guard.counters.listen_only_dropped == 1
+
+
+class _FlakyBus(can.BusABC):
+    def __init__(self, fail: list[bool]) -> None:
+        self._fail = fail
+        self.sent: list[can.Message] = []
+        super().__init__(channel="flaky")
+
+    def send(self, msg: can.Message, timeout: float | None = None) -> None:
+        if self._fail[0]:
+            raise can.CanOperationError("interface vanished")
+        self.sent.append(msg)
+
+    def _recv_internal(self, timeout: float | None):
+        return None, False
+
+
+def test_bus_supervisor_counts_outage_and_reconnects_with_backoff() -> None:
+    now = [0.0]
+    fail = [False]
+    opened: list[_FlakyBus] = []
+    open_fails = [0]
+
+    def opener() -> can.BusABC:
+        if open_fails[0] > 0:
+            open_fails[0] -= 1
+            raise can.CanInitializationError("no such device")
+        opened.append(_FlakyBus(fail))
+        return opened[-1]
+
+    sup = BusSupervisor(opener, BackoffPolicy(0.1, 1.0), clock=lambda: now[0])
+    msg = can.Message(arbitration_id=0x280, is_extended_id=False)
+    sup.send(msg)
+    fail[0], open_fails[0] = True, 2
+    sup.send(msg)  # the interface vanishes
+    assert not sup.is_up and sup.counters.outages == 1
+    fail[0] = False
+    sup.send(msg)          # t=0: before the first back-off (0.1 s): dropped
+    now[0] = 0.15
+    sup.send(msg)          # attempt 1 fails -> next in 0.2 s
+    now[0] = 0.30
+    sup.send(msg)          # too early: dropped without attempt
+    now[0] = 0.40
+    sup.send(msg)          # attempt 2 fails -> next in 0.4 s
+    now[0] = 0.85
+    sup.send(msg)          # attempt 3 succeeds
+    assert sup.is_up and sup.counters.reconnects == 1 and sup.counters.failed_attempts == 2
+    assert sup.counters.dropped_while_down == 5 and len(opened[-1].sent) == 1
+    assert sup.counters.total_down_s == pytest.approx(0.85)
+    sup.shutdown()
+
+
+def test_health_report_levels() -> None:
+    b = BroadcastCounters(tx={"Motor_1": 100}, late={"Motor_1": 2})
+    report = health_report(HealthInputs(channel="ws://127.0.0.1:1/", broadcast=b, bus_up=True))
+    assert [s["level"] for s in report] == [OK, WARN]
+    assert report[1]["values"]["tx Motor_1"] == "100"
+    assert health_report(HealthInputs(bus_up=False))[0]["level"] == ERROR
+
+
+def test_embedded_bus_exchanges_frames_in_order_and_stops_by_pid() -> None:
+    server = EmbeddedBusServer()
+    url = server.start()
+    pid = server.pid
+    try:
+        with can.Bus(url, interface="remote") as a, can.Bus(url, interface="remote") as b:
+            for i in range(2000):
+                a.send(can.Message(arbitration_id=0x100, is_extended_id=False, data=i.to_bytes(2, "little")))
+            got = []
+            while len(got) < 2000:
+                message = b.recv(5.0)
+                assert message is not None, f"lost after {len(got)}"
+                got.append(int.from_bytes(message.data, "little"))
+            assert got == list(range(2000))
+            assert a.recv(0.1) is None  # no echo of own frames
+    finally:
+        server.stop()
+    with pytest.raises(ProcessLookupError):
+        os.kill(pid, 0)  # reaped: the PID is gone
+
+
+def test_embedded_bus_cli_writes_and_removes_the_port_file(tmp_path: Path) -> None:
+    port_file = tmp_path / "bus.port"
+    cli = subprocess.Popen([sys.executable, "-m", "can_bridge.embedded_bus", "--port-file", str(port_file)],
+                           cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    try:
+        line = cli.stdout.readline()  # printed after the port file is written
+        assert line.startswith("embedded_bus: ws://127.0.0.1:"), cli.stderr.read()
+        port = int(port_file.read_text())
+        with can.Bus(f"ws://127.0.0.1:{port}/", interface="remote"):
+            pass
+    finally:
+        cli.send_signal(signal.SIGTERM)
+        cli.communicate(timeout=10)
+    assert cli.returncode == 0 and not port_file.exists()
