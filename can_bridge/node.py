@@ -19,6 +19,7 @@ from typing import Any  # noqa: E402
 
 import can  # noqa: E402
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
+from rclpy.clock import Clock, ClockType  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 
 from octavia_hil_interfaces.msg import CanFrame, MeasuredVehicleData, PlantState as PlantStateMsg  # noqa: E402
@@ -74,7 +75,7 @@ class CanBridgeNode(Node):
         self.rx_pub = self.create_publisher(CanFrame, "/can/rx", COMMAND_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.create_subscription(PlantStateMsg, "/plant/state", self._on_state, COMMAND_QOS)
-        self.create_timer(1.0, self._publish_health)
+        self.create_timer(1.0, self._publish_health, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self._latest_state: PlantState | None = None
         self._stop = threading.Event()
         self._thread = threading.Thread(target=self._io_loop, name="can-io", daemon=True)

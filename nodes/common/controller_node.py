@@ -10,6 +10,7 @@ from __future__ import annotations
 import time
 from typing import Any
 
+from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
 
 from nodes.common.convert import ns_to_stamp, stamp_to_ns
@@ -38,7 +39,8 @@ class ControllerNode(Node):
             self.create_subscription(msg_type, topic, lambda msg, n=name: self._on_peer(n, msg), COMMAND_QOS)
         self.create_subscription(state_type, "/plant/state", self._on_state, COMMAND_QOS)
         if clock_mode == "lockstep":
-            self.create_timer(0.1, self._release)  # peer time-outs are noticed even when nothing arrives
+            # Wall (steady) clock: peer time-outs must be noticed exactly when sim time stands still.
+            self.create_timer(0.1, self._release, clock=Clock(clock_type=ClockType.STEADY_TIME))
 
     def compute(self, now_s: float, state: Any, peers: dict[str, Any]) -> tuple[Any, Any]:
         raise NotImplementedError

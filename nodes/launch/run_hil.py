@@ -77,20 +77,26 @@ def choose_can(args: argparse.Namespace, supervisor: Supervisor, run_dir: Path, 
     raise RuntimeError("the embedded CAN bus server did not come up; see " + str(run_dir / "logs" / "can_bus.log"))
 
 
+GRAPH_CONFIG = ROOT / "ros_ws" / "src" / "octavia_hil" / "config" / "hil.yaml"
+
+
 def write_params(run_dir: Path, args: argparse.Namespace, nodes: dict[str, str], can: tuple[str, str] | None) -> Path:
-    participants = [n for n in nodes if GRAPH[n][1]]
-    params = {
-        "/plant": {"ros__parameters": {"clock_mode": args.clock_mode, "lockstep_participants": participants}},
-        "/driver": {"ros__parameters": {"clock_mode": args.clock_mode, "scenario": str(args.scenario)}},
-        "/monitor": {"ros__parameters": {"run_dir": str(run_dir)}},
-        "/clutch": {"ros__parameters": {"clock_mode": args.clock_mode}},
-        "/shift": {"ros__parameters": {"clock_mode": args.clock_mode}},
-    }
+    """The graph's parameters (config/hil.yaml, shared with hil.launch.py) plus this run's choices."""
+    params = yaml.safe_load(GRAPH_CONFIG.read_text(encoding="utf-8")) or {}
+
+    def set_(node: str, **values: object) -> None:
+        params.setdefault(f"/{node}", {}).setdefault("ros__parameters", {}).update(values)
+
+    set_("plant", clock_mode=args.clock_mode, lockstep_participants=[n for n in nodes if GRAPH[n][1]])
+    set_("driver", clock_mode=args.clock_mode, scenario=str(args.scenario))
+    set_("monitor", run_dir=str(run_dir))
+    set_("clutch", clock_mode=args.clock_mode)
+    set_("shift", clock_mode=args.clock_mode)
     if can is not None:
-        params["/can_bridge"] = {"ros__parameters": {"interface": can[0], "channel": can[1]}}
+        set_("can_bridge", interface=can[0], channel=can[1])
     if args.clock_mode == "lockstep":
         for name in ("driver", "monitor", "clutch", "shift", "can_bridge"):
-            params.setdefault(f"/{name}", {"ros__parameters": {}})["ros__parameters"]["use_sim_time"] = True
+            set_(name, use_sim_time=True)
     params = {k: v for k, v in params.items() if k.strip("/") in nodes}
     path = run_dir / "params.yaml"
     path.write_text(yaml.safe_dump(params, sort_keys=False), encoding="utf-8")

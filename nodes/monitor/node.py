@@ -15,6 +15,7 @@ from dataclasses import dataclass  # noqa: E402
 from pathlib import Path  # noqa: E402
 from typing import Any, IO  # noqa: E402
 
+from rclpy.clock import Clock, ClockType  # noqa: E402
 from rclpy.node import Node  # noqa: E402
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from rclpy.serialization import serialize_message  # noqa: E402
@@ -88,7 +89,7 @@ class MonitorNode(Node):
             self.recorders[topic] = TopicCsv(self.run_dir / "data" / f"{name}.csv", msg_type)
             self.mcap.add_topic(topic, _type_name(msg_type))
             self.create_subscription(msg_type, topic, lambda msg, t=topic: self._on_msg(t, msg), RECORD_QOS)
-        self.create_timer(1.0, self._flush)
+        self.create_timer(1.0, self._flush, clock=Clock(clock_type=ClockType.STEADY_TIME))
         self.get_logger().info(f"recording {len(TOPICS)} topics into {self.run_dir / 'data'}")
 
     def _on_msg(self, topic: str, msg: Any) -> None:

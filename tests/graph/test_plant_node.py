@@ -1,0 +1,119 @@
+"""The plant node in lockstep, driven by scripted commands from the test process."""
+from __future__ import annotations
+
+import math
+import sys
+
+import pytest
+
+pytestmark = pytest.mark.graph
+
+
+def test_lockstep_plant_steps_only_when_answered_and_follows_the_commands(procs, domain_id):
+    from octavia_hil_interfaces.msg import ClutchCommand, DriverInput, GearCommand, PlantState
+    from rosgraph_msgs.msg import Clock
+
+    from nodes.common.convert import ns_to_stamp, stamp_to_ns
+    from tests.graph.probe import Probe
+
+    probe = Probe(domain_id)
+    try:
+        states = probe.subscribe(PlantState, "/plant/state")
+        clocks = probe.subscribe(Clock, "/clock")
+        driver = probe.publisher(DriverInput, "/driver/input")
+        clutch = probe.publisher(ClutchCommand, "/clutch/command")
+        gear = probe.publisher(GearCommand, "/shift/gear_command")
+        procs.node("plant", "nodes.plant.node", {"clock_mode": "lockstep",
+                                                 "lockstep_participants": ["driver", "clutch", "shift"]})
+        probe.wait_for(lambda: states, 30.0, "the first plant state")
+        first = states[0]
+        assert stamp_to_ns(first.header.stamp) == 0
+        # Unanswered, the plant re-announces step 0 and never advances.
+        probe.wait_for(lambda: len(states) >= 3, 10.0, "re-announcements of step 0")
+        assert {stamp_to_ns(s.header.stamp) for s in states} == {0}
+
+        answered: set[int] = set()
+
+        def answer(stamp_ns: int, t_s: float) -> None:
+            pedal = 0.6 if t_s >= 1.0 else 0.0
+            msgs = (DriverInput(accelerator_pedal=pedal),
+                    ClutchCommand(release_travel_setpoint_mm=9.0),       # clutch open: engine free
+                    GearCommand(target_gear=0, shift_force_n=0.0))
+            for pub, msg in zip((driver, clutch, gear), msgs):
+                ns_to_stamp(stamp_ns, msg.header.stamp)
+                pub.publish(msg)
+            answered.add(stamp_ns)
+
+        def step_all() -> bool:
+            newest = states[-1]
+            stamp_ns = stamp_to_ns(newest.header.stamp)
+            if stamp_ns not in answered:
+                answer(stamp_ns, stamp_ns / 1e9)
+            return stamp_ns >= 2_000_000_000
+
+        probe.wait_for(step_all, 60.0, "2 s of simulated time")
+        probe.wait_for(lambda: clocks and stamp_to_ns(clocks[-1].clock) >= 2_000_000_000, 10.0, "/clock at 2 s")
+        stamps = [stamp_to_ns(s.header.stamp) for s in states]
+        unique = sorted(set(stamps))
+        assert unique[:3] == [0, 10_000_000, 20_000_000], "control period is 10 ms of sim time"
+        assert all(b - a == 10_000_000 for a, b in zip(unique, unique[1:])), "no step skipped"
+        assert stamps == sorted(stamps), "states arrive in sim-time order"
+        clock_ns = [stamp_to_ns(c.clock) for c in clocks]
+        assert clock_ns == sorted(clock_ns) and clock_ns[-1] >= 2_000_000_000
+        by_t = {stamp_to_ns(s.header.stamp): s for s in states}
+        idle = by_t[900_000_000]
+        revved = by_t[2_000_000_000]
+        # Idle governor holds ~900 rpm with no pedal; 60 % pedal with the clutch open revs the engine.
+        assert 800 < idle.engine_speed_rad_s * 30 / math.pi < 1000
+        assert revved.engine_speed_rad_s > idle.engine_speed_rad_s * 1.5
+        assert revved.gear_engaged == 0 and revved.vehicle_speed_m_s == pytest.approx(0.0, abs=1e-3)
+        assert revved.fuel_used_g > idle.fuel_used_g > 0
+    finally:
+        probe.close()
+
+
+def test_bad_node_parameter_exits_2_naming_it(procs):
+    proc = procs.node("plant", "nodes.plant.node", {"publish_rate_hz": 7})
+    assert proc.wait(timeout=60) == 2
+    log = procs.log("plant")
+    assert "publish_rate_hz" in log and "divisor" in log
+
+
+def test_nan_and_out_of_range_commands_are_rejected_and_the_last_good_value_held(procs, domain_id):
+    from octavia_hil_interfaces.msg import ClutchCommand, DriverInput, GearCommand, PlantState
+
+    from nodes.common.convert import ns_to_stamp, stamp_to_ns
+    from tests.graph.probe import Probe
+
+    probe = Probe(domain_id)
+    try:
+        states = probe.subscribe(PlantState, "/plant/state")
+        driver = probe.publisher(DriverInput, "/driver/input")
+        clutch = probe.publisher(ClutchCommand, "/clutch/command")
+        gear = probe.publisher(GearCommand, "/shift/gear_command")
+        procs.node("plant", "nodes.plant.node", {"clock_mode": "lockstep"})
+        answered: set[int] = set()
+
+        def step_all() -> bool:
+            if not states:
+                return False
+            stamp_ns = stamp_to_ns(states[-1].header.stamp)
+            if stamp_ns not in answered:
+                t = stamp_ns / 1e9
+                pedal = 0.5 if t < 0.5 else (math.nan if t < 1.0 else 3.0)   # good, then NaN, then out of range
+                msgs = (DriverInput(accelerator_pedal=pedal), ClutchCommand(release_travel_setpoint_mm=9.0),
+                        GearCommand(target_gear=0))
+                for pub, msg in zip((driver, clutch, gear), msgs):
+                    ns_to_stamp(stamp_ns, msg.header.stamp)
+                    pub.publish(msg)
+                answered.add(stamp_ns)
+            return stamp_ns >= 1_500_000_000
+
+        probe.wait_for(step_all, 60.0, "1.5 s of simulated time")
+        late = [s for s in states if stamp_to_ns(s.header.stamp) > 600_000_000]
+        assert late and all(s.accelerator_pedal == pytest.approx(0.5) for s in late), "last good pedal held"
+    finally:
+        probe.close()
+    log = procs.log("plant")
+    assert "rejected /driver/input: non-finite accelerator_pedal" in log
+    assert "outside [0.0, 1.0]" in log
