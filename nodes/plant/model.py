@@ -1,6 +1,9 @@
 """Single-vehicle plant: fixed-step, deterministic, pure Python API over the numba kernel."""
 from __future__ import annotations
 
+import math
+from operator import itemgetter
+
 import numpy as np
 
 from nodes.common.engine_map import EngineMap
@@ -44,19 +47,22 @@ ENERGY_TERMS: tuple[tuple[str, int], ...] = (
 )
 
 
-def inputs_row(inputs: PlantInputs) -> np.ndarray:
-    row = np.zeros(L.NI)
-    row[L.I_PEDAL] = inputs.accelerator_pedal
-    row[L.I_BRAKE] = inputs.brake_pedal
-    row[L.I_STEER] = inputs.steering_wheel_angle_rad
-    row[L.I_GRADE] = inputs.road_grade_rad
-    row[L.I_KICKDOWN] = 1.0 if inputs.kickdown else 0.0
-    row[L.I_SETPOINT] = inputs.release_travel_setpoint_mm
-    row[L.I_TARGET_GEAR] = inputs.target_gear
-    row[L.I_SHIFT_FORCE] = inputs.shift_force_n
-    if not np.all(np.isfinite(row)):
-        raise ValueError(f"plant inputs must be finite: {inputs}")
-    return row
+_FLOAT_FIELDS = tuple(name for name, _, kind in _STATE_MAP if kind == "f")
+_FLOAT_INDEX = itemgetter(*(index for _, index, kind in _STATE_MAP if kind == "f"))
+_BOOL_FIELDS = tuple((name, index) for name, index, kind in _STATE_MAP if kind == "b")
+_INT_FIELDS = tuple((name, index) for name, index, kind in _STATE_MAP if kind == "i")
+_INPUT_SLOTS = (L.I_PEDAL, L.I_BRAKE, L.I_STEER, L.I_GRADE, L.I_KICKDOWN, L.I_SETPOINT, L.I_TARGET_GEAR, L.I_SHIFT_FORCE)
+
+
+def inputs_values(inputs: PlantInputs) -> list[float]:
+    """The inputs in kernel order (see _INPUT_SLOTS); ValueError if any is NaN/inf."""
+    values = [float(inputs.accelerator_pedal), float(inputs.brake_pedal), float(inputs.steering_wheel_angle_rad),
+              float(inputs.road_grade_rad), 1.0 if inputs.kickdown else 0.0, float(inputs.release_travel_setpoint_mm),
+              float(inputs.target_gear), float(inputs.shift_force_n)]
+    for value in values:
+        if not math.isfinite(value):
+            raise ValueError(f"plant inputs must be finite: {inputs}")
+    return values
 
 
 class PlantModel:
@@ -73,6 +79,7 @@ class PlantModel:
         self._mat_id = np.zeros(1, dtype=np.int64)
         self._tables = make_tables(params, self.engine_map).as_args()
         self._inp = np.zeros((1, L.NI))
+        self._input_slots = np.array(_INPUT_SLOTS)
         self._target_gear = 0
         self._x = np.zeros((1, L.NX))
         self._state = PlantState()
@@ -99,7 +106,7 @@ class PlantModel:
         """Advance ``n_steps`` fixed steps with these inputs held; returns the new state."""
         if n_steps < 1:
             raise ValueError(f"n_steps = {n_steps} must be >= 1")
-        self._inp[0] = inputs_row(inputs)
+        self._inp[0, self._input_slots] = inputs_values(inputs)   # in place: no per-call allocation
         self._target_gear = int(min(max(inputs.target_gear, 0), 5))
         step_kernel(self._x, self._p, self._inp, self._steps, self._projs, self._mdiag,
                     self._mat_id, self.dt_s, int(n_steps), *self._tables)
@@ -135,14 +142,11 @@ class PlantModel:
         rd = self._p[0, L.P_R_D]
         half_track_yaw = 0.5 * self._p[0, L.P_TRACK] * row[L.X_YAW_RATE]
         v = row[L.X_U0 + L.U_V]
-        values = {}
-        for name, index, kind in _STATE_MAP:
-            if kind == "f":
-                values[name] = row[index]
-            elif kind == "b":
-                values[name] = row[index] > 0.5
-            elif kind == "i":
-                values[name] = int(row[index])
+        values = dict(zip(_FLOAT_FIELDS, _FLOAT_INDEX(row)))
+        for name, index in _BOOL_FIELDS:
+            values[name] = row[index] > 0.5
+        for name, index in _INT_FIELDS:
+            values[name] = int(row[index])
         values["clutch_slip_speed_rad_s"] = row[L.X_U0 + L.U_M] - row[L.X_U0 + L.U_S]
         values["gear_target"] = self._target_gear
         values["wheel_speed_rl_rad_s"] = (v - half_track_yaw) / rd
