@@ -53,3 +53,15 @@ def test_setup_names_a_missing_build_tool(tmp_path):
                             env=env, timeout=120)
     assert result.returncode != 0
     assert "missing build tools: cmake" in result.stderr and "apt-get install" in result.stderr
+
+
+@pytest.mark.skipif(not (ROOT / ".venv").exists(), reason="run scripts/setup.sh (scripts/test.sh does) first")
+def test_env_sh_works_under_strict_bash_and_defaults_discovery_to_localhost():
+    script = ("set -euo pipefail; unset ROS_AUTOMATIC_DISCOVERY_RANGE; source scripts/env.sh; "
+              "python -c 'import os, octavia_hil_interfaces.msg, nodes.plant.state; print(os.environ[\"ROS_AUTOMATIC_DISCOVERY_RANGE\"])'")
+    result = subprocess.run(["bash", "-c", script], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "LOCALHOST"
+    override = subprocess.run(["bash", "-c", "export ROS_AUTOMATIC_DISCOVERY_RANGE=SUBNET; source scripts/env.sh; "
+                               "echo $ROS_AUTOMATIC_DISCOVERY_RANGE"], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert override.stdout.strip() == "SUBNET", "a user's explicit choice wins"
