@@ -11,6 +11,8 @@ from nodes.common.ros_env import apply_process_defaults
 
 apply_process_defaults()
 
+import gc  # noqa: E402
+import json  # noqa: E402
 import time  # noqa: E402
 from dataclasses import dataclass, replace  # noqa: E402
 from pathlib import Path  # noqa: E402
@@ -24,6 +26,7 @@ from octavia_hil_interfaces.msg import ClutchCommand, DriverInput, GearCommand, 
 
 from nodes.common.convert import fill_msg, finite_numbers, ns_to_stamp, stamp_to_ns  # noqa: E402
 from nodes.common.lockstep import LockstepGate  # noqa: E402
+from nodes.common.realtime import PacedLoop, RealtimeRequest, apply_realtime  # noqa: E402
 from nodes.common.ros_main import run_node  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 from nodes.plant.model import PlantModel  # noqa: E402
@@ -49,6 +52,11 @@ class PlantNodeConfig:
     initial_speed_m_s: float = 0.0
     stale_brake_pedal: float = 0.3
     stale_release_travel_mm: float = 9.0
+    rt_fifo_priority: int = 50        # realtime mode: SCHED_FIFO priority (0 = don't ask)
+    rt_lock_memory: bool = True
+    rt_cpu: int = -1                  # pin the process to this CPU (-1 = no)
+    rt_freeze_gc: bool = True
+    timing_stats_file: str = ""       # realtime mode: loop statistics as JSON at exit
 
     def validate(self) -> None:
         if self.clock_mode not in ("lockstep", "realtime"):
@@ -130,8 +138,12 @@ class PlantNode(Node):
             # Re-announce the current step until answered (covers discovery) and time out dead peers.
             self.create_timer(0.1, self._lockstep_tick)
         else:
-            self.wall_start_s = time.monotonic()
-            self.create_timer(1.0 / self.cfg.publish_rate_hz, self._realtime_tick)
+            for note in apply_realtime(RealtimeRequest(self.cfg.rt_fifo_priority, self.cfg.rt_lock_memory,
+                                                       self.cfg.rt_cpu, self.cfg.rt_freeze_gc)):
+                self.get_logger().info(f"real-time: {note}")
+            idle = (lambda: gc.collect(0)) if self.cfg.rt_freeze_gc else None
+            self.loop = PacedLoop(1.0 / self.cfg.publish_rate_hz, self._realtime_cycle, idle=idle)
+            self.loop.start()
         self.get_logger().info(
             f"plant up: {self.cfg.clock_mode}, physics {self.cfg.physics_rate_hz} Hz, state {self.cfg.publish_rate_hz} Hz, "
             f"participants {list(self.cfg.lockstep_participants) if self.cfg.clock_mode == 'lockstep' else '-'}")
@@ -206,18 +218,32 @@ class PlantNode(Node):
             self._publish_state()  # re-announce: late joiners and lost first messages
 
     # --- realtime ----------------------------------------------------------------------------
-    def _realtime_tick(self) -> None:
+    def _realtime_cycle(self, cycle: int) -> None:
+        """One paced cycle (own thread): integrate up to wall time, then publish."""
         now = time.monotonic()
         for source, last in self.last_input_wall_s.items():
             if now - last > self.cfg.command_timeout_s and source not in self.stale_inputs:
                 self.stale_inputs.add(source)
                 self.get_logger().warning(f"{PARTICIPANT_TOPICS[source]} stale for > {self.cfg.command_timeout_s} s: safe input applied")
-        due_steps = int((now - self.wall_start_s) * self.cfg.physics_rate_hz) - self.model.state.step_index
-        if due_steps > 2 * self.steps_per_publish:
-            self.overruns += 1
+        due_steps = (cycle + 1) * self.steps_per_publish - self.model.state.step_index
+        if due_steps > self.steps_per_publish:
+            self.overruns += 1      # a cycle was skipped: catch up the physics, count it
         if due_steps > 0:
-            self.model.step(self._apply_safe_inputs(), n_steps=min(due_steps, 10 * self.steps_per_publish))
+            self.model.step(self._apply_safe_inputs(), n_steps=due_steps)
         self._publish_state()
+
+    def timing_summary(self) -> dict[str, float]:
+        return self.loop.stats.summary() if self.cfg.clock_mode == "realtime" else {}
+
+    def finish(self) -> None:
+        if self.cfg.clock_mode == "realtime":
+            self.loop.stop()
+            if self.loop.error is not None and "context is invalid" not in str(self.loop.error):
+                self.get_logger().error(f"real-time loop stopped: {self.loop.error!r}")
+            if self.cfg.timing_stats_file:
+                with open(self.cfg.timing_stats_file, "w", encoding="utf-8") as handle:
+                    json.dump({**self.timing_summary(), "skipped_cycles": self.overruns,
+                               "lateness_s": self.loop.stats.lateness_s, "intervals_s": self.loop.stats.intervals_s}, handle)
 
     # --- outputs -----------------------------------------------------------------------------
     def _sim_time_ns(self) -> int:
@@ -245,7 +271,8 @@ class PlantNode(Node):
         else:
             status.level, status.message = DiagnosticStatus.OK, "ok"
         values = {"sim_time_s": f"{state.time_s:.3f}", "clock_mode": self.cfg.clock_mode, "rejected_inputs": str(self.guard.rejected),
-                  "overruns": str(self.overruns), "stale_inputs": ",".join(sorted(self.stale_inputs))}
+                  "skipped_cycles": str(self.overruns), "stale_inputs": ",".join(sorted(self.stale_inputs))}
+        values.update({k: f"{v:.4g}" for k, v in self.timing_summary().items()})
         status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
         array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()
@@ -253,7 +280,7 @@ class PlantNode(Node):
 
 
 def main(args: list[str] | None = None) -> None:
-    run_node("plant", PlantNode, (NodeParamError, ParameterError), args)
+    run_node("plant", PlantNode, (NodeParamError, ParameterError), args, on_exit=lambda node: node.finish())
 
 
 if __name__ == "__main__":

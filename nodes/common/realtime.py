@@ -1,0 +1,160 @@
+"""Real-time process setup and a deadline-paced loop for HIL mode (pure: no rclpy).
+
+``apply_realtime`` asks the OS for what a HIL process wants (SCHED_FIFO, locked memory, a CPU of
+its own, no GC pauses in the loop) and returns one line per request saying what was granted or
+refused and why; nothing here is fatal. ``PacedLoop`` runs a callback every ``period_s`` against
+absolute deadlines (no drift): it sleeps until shortly before the deadline and spins the rest,
+and records lateness, overruns (callback longer than a period) and missed deadlines.
+"""
+from __future__ import annotations
+
+import ctypes
+import ctypes.util
+import gc
+import os
+import sys
+import threading
+import time
+from dataclasses import dataclass, field
+from typing import Callable
+
+MCL_CURRENT, MCL_FUTURE = 1, 2
+
+
+@dataclass(frozen=True)
+class RealtimeRequest:
+    fifo_priority: int = 50          # 0 = don't ask for SCHED_FIFO
+    lock_memory: bool = True
+    cpu: int = -1                    # -1 = leave the affinity alone
+    freeze_gc: bool = True
+    gil_switch_interval_s: float = 0.0002   # the paced thread gets the GIL back within this
+
+
+def apply_realtime(request: RealtimeRequest) -> list[str]:
+    """Apply what the OS permits; one human-readable line per item."""
+    notes = []
+    if request.fifo_priority > 0:
+        try:
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(request.fifo_priority))
+            notes.append(f"SCHED_FIFO priority {request.fifo_priority}: granted")
+        except (PermissionError, OSError) as error:
+            notes.append(f"SCHED_FIFO priority {request.fifo_priority}: NOT permitted ({error.strerror}); "
+                         "running SCHED_OTHER (grant CAP_SYS_NICE / rtprio in limits.conf for real-time)")
+    if request.lock_memory:
+        libc = ctypes.CDLL(ctypes.util.find_library("c") or "libc.so.6", use_errno=True)
+        if libc.mlockall(MCL_CURRENT | MCL_FUTURE) == 0:
+            notes.append("mlockall: granted (no page faults in the loop)")
+        else:
+            notes.append(f"mlockall: NOT permitted ({os.strerror(ctypes.get_errno())}); raise RLIMIT_MEMLOCK")
+    if request.cpu >= 0:
+        try:
+            os.sched_setaffinity(0, {request.cpu})
+            notes.append(f"CPU affinity: pinned to CPU {request.cpu}")
+        except (OSError, ValueError) as error:
+            notes.append(f"CPU affinity {request.cpu}: NOT permitted ({error})")
+    if request.gil_switch_interval_s > 0:
+        # CPython hands the GIL over every 5 ms by default: a waking loop thread could wait that long.
+        sys.setswitchinterval(request.gil_switch_interval_s)
+        notes.append(f"GIL switch interval: {request.gil_switch_interval_s * 1e3:.2f} ms")
+    if request.freeze_gc:
+        gc.collect()
+        gc.freeze()          # start-up objects never scanned again
+        gc.disable()         # collected explicitly between cycles, where there is slack
+        notes.append("GC: frozen after start-up, automatic collection off (collected in idle time)")
+    return notes
+
+
+def percentile(values: list[float], q: float) -> float:
+    if not values:
+        return float("nan")
+    ordered = sorted(values)
+    index = min(len(ordered) - 1, max(0, round(q / 100.0 * (len(ordered) - 1))))
+    return ordered[index]
+
+
+@dataclass
+class LoopStats:
+    period_s: float
+    cycles: int = 0
+    overruns: int = 0                 # callback took longer than one period
+    deadline_misses: int = 0          # started later than one period after its deadline
+    lateness_s: list[float] = field(default_factory=list)    # start - deadline, per cycle
+    intervals_s: list[float] = field(default_factory=list)   # start_k - start_{k-1}
+    max_samples: int = 200_000
+    warmup_cycles: int = 100          # start-up (first DDS matches, caches) is not the steady state
+
+    def add(self, lateness_s: float, interval_s: float | None, duration_s: float) -> None:
+        self.cycles += 1
+        if self.cycles <= self.warmup_cycles:
+            return
+        if len(self.lateness_s) < self.max_samples:
+            self.lateness_s.append(lateness_s)
+            if interval_s is not None:
+                self.intervals_s.append(interval_s)
+        if duration_s > self.period_s:
+            self.overruns += 1
+        if lateness_s > self.period_s:
+            self.deadline_misses += 1
+
+    def summary(self) -> dict[str, float]:
+        jitter = [abs(i - self.period_s) for i in self.intervals_s]
+        return {
+            "cycles": self.cycles, "warmup_cycles_excluded": min(self.cycles, self.warmup_cycles), "overruns": self.overruns, "deadline_misses": self.deadline_misses,
+            "lateness_p50_ms": percentile(self.lateness_s, 50) * 1e3, "lateness_p99_ms": percentile(self.lateness_s, 99) * 1e3,
+            "lateness_max_ms": max(self.lateness_s, default=float("nan")) * 1e3,
+            "period_jitter_p50_ms": percentile(jitter, 50) * 1e3, "period_jitter_p99_ms": percentile(jitter, 99) * 1e3,
+            "period_jitter_max_ms": max(jitter, default=float("nan")) * 1e3,
+        }
+
+
+class PacedLoop:
+    """Calls ``body(cycle_index)`` every ``period_s`` on absolute deadlines, in its own thread."""
+
+    def __init__(self, period_s: float, body: Callable[[int], None], spin_s: float = 0.0005,
+                 clock: Callable[[], float] = time.perf_counter, idle: Callable[[], None] | None = None) -> None:
+        self.period_s = period_s
+        self.body = body
+        self.spin_s = spin_s
+        self.clock = clock
+        self.idle = idle
+        self.stats = LoopStats(period_s)
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self.error: BaseException | None = None   # what stopped the loop, if it was not stop()
+
+    def start(self) -> None:
+        self._thread = threading.Thread(target=self.run, name="paced-loop", daemon=True)
+        self._thread.start()
+
+    def stop(self) -> None:
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+
+    def run(self) -> None:
+        start = self.clock()
+        k = 0
+        previous_start: float | None = None
+        while not self._stop.is_set():
+            deadline = start + k * self.period_s
+            remaining = deadline - self.clock()
+            if remaining > self.spin_s:
+                if self.idle is not None:
+                    self.idle()
+                    remaining = deadline - self.clock()
+                if remaining > self.spin_s:
+                    time.sleep(remaining - self.spin_s)
+            while self.clock() < deadline:
+                pass
+            began = self.clock()
+            try:
+                self.body(k)
+            except Exception as error:  # noqa: BLE001 - kept for the owner to report; the loop ends
+                self.error = error
+                break
+            finished = self.clock()
+            self.stats.add(began - deadline, None if previous_start is None else began - previous_start, finished - began)
+            previous_start = began
+            k += 1
+            if finished - deadline > self.period_s:      # behind by more than a cycle: skip, don't burst
+                k = int((finished - start) / self.period_s) + 1

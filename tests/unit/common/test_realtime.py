@@ -1,0 +1,51 @@
+"""PacedLoop against a fake clock: absolute deadlines (no drift), lateness, overruns, skips."""
+from __future__ import annotations
+
+from nodes.common.realtime import LoopStats, PacedLoop, percentile
+
+
+class FakeClock:
+    def __init__(self) -> None:
+        self.t = 0.0
+
+    def __call__(self) -> float:
+        self.t += 1e-6          # every look at the clock costs a microsecond
+        return self.t
+
+
+def test_deadlines_do_not_drift_and_a_long_cycle_is_an_overrun_then_skipped(monkeypatch):
+    clock = FakeClock()
+    monkeypatch.setattr("nodes.common.realtime.time.sleep", lambda s: setattr(clock, "t", clock.t + s))
+    starts: list[float] = []
+    loop = PacedLoop(0.01, lambda k: None, clock=clock)
+    loop.stats = LoopStats(0.01, warmup_cycles=0)
+
+    def body(k: int) -> None:
+        starts.append(clock.t)
+        if k == 5:
+            clock.t += 0.035            # a 35 ms hiccup
+        if len(starts) >= 12:
+            loop._stop.set()
+
+    loop.body = body
+    loop.run()
+    assert abs(starts[3] - starts[0] - 0.03) < 1e-4, "cycle k starts at start + k*period"
+    assert loop.stats.overruns == 1 and loop.stats.deadline_misses == 0
+    # after the hiccup the loop resumes on the grid instead of bursting the missed cycles
+    assert all(b - a > 0.009 for a, b in zip(starts, starts[1:]))
+    assert abs((starts[7] - starts[0]) / 0.01 - round((starts[7] - starts[0]) / 0.01)) < 0.01
+
+
+def test_a_failing_body_ends_the_loop_and_keeps_the_error():
+    loop = PacedLoop(0.001, lambda k: 1 / 0)
+    loop.run()
+    assert isinstance(loop.error, ZeroDivisionError)
+
+
+def test_percentile_and_warmup_exclusion():
+    assert percentile([1, 2, 3, 4, 5], 50) == 3 and percentile([], 99) != percentile([], 99)  # NaN
+    stats = LoopStats(0.01, warmup_cycles=2)
+    for lateness in (0.5, 0.5, 0.001, 0.002):
+        stats.add(lateness, 0.01, 0.001)
+    summary = stats.summary()
+    assert summary["cycles"] == 4 and summary["lateness_max_ms"] == 2.0
