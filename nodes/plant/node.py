@@ -2,8 +2,10 @@
 
 lockstep: publishes /clock and /plant/state at every control period and integrates the next
 period only once every participant answered (nodes/common/lockstep.py); results do not depend on
-machine load. realtime: a wall-clock timer paces the physics; a watchdog applies a safe input
-when a command stream goes stale.
+machine load. realtime: a deadline-paced thread steps the physics at its own rate (1 kHz), so a command is
+applied within one physics step of its arrival, and publishes every publish period; a watchdog
+applies a safe input when a command stream goes stale. The loop's timing and the closed-loop
+latency (state published -> controller -> command applied) are measured and reported.
 """
 from __future__ import annotations
 
@@ -26,7 +28,7 @@ from octavia_hil_interfaces.msg import ClutchCommand, DriverInput, GearCommand, 
 
 from nodes.common.convert import fill_msg, finite_numbers, ns_to_stamp, stamp_to_ns  # noqa: E402
 from nodes.common.lockstep import LockstepGate  # noqa: E402
-from nodes.common.realtime import PacedLoop, RealtimeRequest, apply_realtime  # noqa: E402
+from nodes.common.realtime import LoopStats, PacedLoop, RealtimeRequest, apply_realtime, percentile  # noqa: E402
 from nodes.common.ros_main import run_node  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 from nodes.plant.model import PlantModel  # noqa: E402
@@ -122,6 +124,10 @@ class PlantNode(Node):
         self.last_input_wall_s = {name: time.monotonic() for name in PARTICIPANT_TOPICS}
         self.stale_inputs: set[str] = set()
         self.overruns = 0
+        # realtime: controller commands carry the stamp of the state they answer; latency is
+        # measured from that state's publication to the physics step that applies the command.
+        self.pending_latency: dict[str, int] = {}
+        self.loop_latency_ms: dict[str, list[float]] = {"clutch": [], "shift": []}
 
         self.state_pub = self.create_publisher(PlantStateMsg, "/plant/state", COMMAND_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
@@ -142,7 +148,11 @@ class PlantNode(Node):
                                                        self.cfg.rt_cpu, self.cfg.rt_freeze_gc)):
                 self.get_logger().info(f"real-time: {note}")
             idle = (lambda: gc.collect(0)) if self.cfg.rt_freeze_gc else None
-            self.loop = PacedLoop(1.0 / self.cfg.publish_rate_hz, self._realtime_cycle, idle=idle)
+            self.next_publish_step = self.steps_per_publish
+            # Sleep until 0.15 ms before each 1 ms deadline, spin the rest: ~15 % of a core for timing.
+            self.loop = PacedLoop(1.0 / self.cfg.physics_rate_hz, self._realtime_cycle, spin_s=0.00015, idle=idle)
+            self.publish_stats = LoopStats(1.0 / self.cfg.publish_rate_hz)
+            self.last_publish_s: float | None = None
             self.loop.start()
         self.get_logger().info(
             f"plant up: {self.cfg.clock_mode}, physics {self.cfg.physics_rate_hz} Hz, state {self.cfg.publish_rate_hz} Hz, "
@@ -176,11 +186,13 @@ class PlantNode(Node):
     def _on_clutch(self, msg: ClutchCommand) -> None:
         if self._accept("clutch", msg, ("release_travel_setpoint_mm",)):
             self.inputs = replace(self.inputs, release_travel_setpoint_mm=float(msg.release_travel_setpoint_mm))
+            self.pending_latency["clutch"] = stamp_to_ns(msg.header.stamp)
         self._lockstep_offer("clutch", msg)
 
     def _on_gear(self, msg: GearCommand) -> None:
         if self._accept("shift", msg, ("target_gear", "shift_force_n")):
             self.inputs = replace(self.inputs, target_gear=int(msg.target_gear), shift_force_n=float(msg.shift_force_n))
+            self.pending_latency["shift"] = stamp_to_ns(msg.header.stamp)
         self._lockstep_offer("shift", msg)
 
     def _apply_safe_inputs(self) -> PlantInputs:
@@ -219,21 +231,43 @@ class PlantNode(Node):
 
     # --- realtime ----------------------------------------------------------------------------
     def _realtime_cycle(self, cycle: int) -> None:
-        """One paced cycle (own thread): integrate up to wall time, then publish."""
+        """One paced physics cycle (own thread): integrate up to wall time, publish when due."""
         now = time.monotonic()
         for source, last in self.last_input_wall_s.items():
             if now - last > self.cfg.command_timeout_s and source not in self.stale_inputs:
                 self.stale_inputs.add(source)
                 self.get_logger().warning(f"{PARTICIPANT_TOPICS[source]} stale for > {self.cfg.command_timeout_s} s: safe input applied")
-        due_steps = (cycle + 1) * self.steps_per_publish - self.model.state.step_index
-        if due_steps > self.steps_per_publish:
-            self.overruns += 1      # a cycle was skipped: catch up the physics, count it
+        due_steps = cycle + 1 - self.model.state.step_index
+        if due_steps > 1:
+            self.overruns += 1      # cycles were skipped: catch up the physics, count it
         if due_steps > 0:
             self.model.step(self._apply_safe_inputs(), n_steps=due_steps)
-        self._publish_state()
+            applied_ns = time.time_ns()
+            for source in ("clutch", "shift"):
+                stamp_ns = self.pending_latency.pop(source, None)
+                if stamp_ns is not None and len(self.loop_latency_ms[source]) < 1_000_000:
+                    self.loop_latency_ms[source].append((applied_ns - stamp_ns) / 1e6)
+        if self.model.state.step_index >= self.next_publish_step:
+            behind = (self.model.state.step_index - self.next_publish_step) // self.steps_per_publish
+            self.next_publish_step += (behind + 1) * self.steps_per_publish
+            began = time.perf_counter()
+            interval = None if self.last_publish_s is None else began - self.last_publish_s
+            self.last_publish_s = began
+            self._publish_state()
+            self.publish_stats.add(0.0, interval, time.perf_counter() - began)
 
     def timing_summary(self) -> dict[str, float]:
-        return self.loop.stats.summary() if self.cfg.clock_mode == "realtime" else {}
+        if self.cfg.clock_mode != "realtime":
+            return {}
+        summary = {f"step_{k}": v for k, v in self.loop.stats.summary().items()}
+        summary.update({f"publish_{k}": v for k, v in self.publish_stats.summary().items()
+                        if k.startswith(("period_jitter", "cycles"))})
+        for source, values in self.loop_latency_ms.items():
+            summary[f"latency_{source}_events"] = len(values)
+            for q in (50, 99):
+                summary[f"latency_{source}_p{q}_ms"] = percentile(values, q)
+            summary[f"latency_{source}_max_ms"] = max(values, default=float("nan"))
+        return summary
 
     def finish(self) -> None:
         if self.cfg.clock_mode == "realtime":
@@ -243,7 +277,9 @@ class PlantNode(Node):
             if self.cfg.timing_stats_file:
                 with open(self.cfg.timing_stats_file, "w", encoding="utf-8") as handle:
                     json.dump({**self.timing_summary(), "skipped_cycles": self.overruns,
-                               "lateness_s": self.loop.stats.lateness_s, "intervals_s": self.loop.stats.intervals_s}, handle)
+                               "step_lateness_s": self.loop.stats.lateness_s,
+                               "publish_intervals_s": self.publish_stats.intervals_s,
+                               "latency_ms": self.loop_latency_ms}, handle)
 
     # --- outputs -----------------------------------------------------------------------------
     def _sim_time_ns(self) -> int:
