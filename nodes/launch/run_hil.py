@@ -52,6 +52,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("-i", "--interface", help="python-can interface for the CAN bridge (default: vcan0 or embedded)")
     parser.add_argument("-c", "--channel", help="python-can channel for the CAN bridge")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    parser.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE",
+                        help="override a node parameter, e.g. --set plant.lockstep_timeout_s=5 (YAML value)")
     return parser.parse_args(argv)
 
 
@@ -97,6 +99,12 @@ def write_params(run_dir: Path, args: argparse.Namespace, nodes: dict[str, str],
     if args.clock_mode == "lockstep":
         for name in ("driver", "monitor", "clutch", "shift", "can_bridge"):
             set_(name, use_sim_time=True)
+    for item in args.set:
+        key, sep, raw = item.partition("=")
+        node, dot, name = key.partition(".")
+        if not sep or not dot or not name:
+            raise ValueError(f"--set {item!r}: expected NODE.PARAM=VALUE")
+        set_(node, **{name: yaml.safe_load(raw)})
     params = {k: v for k, v in params.items() if k.strip("/") in nodes}
     path = run_dir / "params.yaml"
     path.write_text(yaml.safe_dump(params, sort_keys=False), encoding="utf-8")
@@ -156,7 +164,7 @@ def main(argv: list[str] | None = None) -> int:
                 failure = "timeout"
                 break
             time.sleep(0.1)
-    except RuntimeError as error:
+    except (RuntimeError, ValueError) as error:
         print(f"run_hil: {error}", file=sys.stderr)
         failure = "startup"
     finally:

@@ -91,6 +91,7 @@ class InputGuard:
         "accelerator_pedal": (0.0, 1.0), "brake_pedal": (0.0, 1.0),
         "steering_wheel_angle_rad": (-12.0, 12.0), "road_grade_rad": (-0.35, 0.35),
         "release_travel_setpoint_mm": (-1.0, 30.0), "target_gear": (0, 5), "shift_force_n": (0.0, 2000.0),
+        "accelerator_pedal_limit": (0.0, 1.0),
     }
 
     def __init__(self) -> None:
@@ -190,19 +191,24 @@ class PlantNode(Node):
         self._lockstep_offer("clutch", msg)
 
     def _on_gear(self, msg: GearCommand) -> None:
-        if self._accept("shift", msg, ("target_gear", "shift_force_n")):
-            self.inputs = replace(self.inputs, target_gear=int(msg.target_gear), shift_force_n=float(msg.shift_force_n))
+        if self._accept("shift", msg, ("target_gear", "shift_force_n", "accelerator_pedal_limit")):
+            limit = float(msg.accelerator_pedal_limit) if msg.engine_intervention else 1.0
+            self.inputs = replace(self.inputs, target_gear=int(msg.target_gear), shift_force_n=float(msg.shift_force_n),
+                                  accelerator_pedal_limit=limit)
             self.pending_latency["shift"] = stamp_to_ns(msg.header.stamp)
         self._lockstep_offer("shift", msg)
 
     def _apply_safe_inputs(self) -> PlantInputs:
         inputs = self.inputs
+        if inputs.accelerator_pedal_limit < inputs.accelerator_pedal:   # the shift controller's torque cut
+            inputs = replace(inputs, accelerator_pedal=inputs.accelerator_pedal_limit)
         if "driver" in self.stale_inputs:
             inputs = replace(inputs, accelerator_pedal=0.0, brake_pedal=self.cfg.stale_brake_pedal)
         if "clutch" in self.stale_inputs:
             inputs = replace(inputs, release_travel_setpoint_mm=self.cfg.stale_release_travel_mm)
         if "shift" in self.stale_inputs:
             inputs = replace(inputs, target_gear=self.model.state.gear_engaged, shift_force_n=0.0)
+            inputs = replace(inputs, accelerator_pedal=self.inputs.accelerator_pedal)   # no intervention from a dead peer
         return inputs
 
     # --- lockstep ----------------------------------------------------------------------------

@@ -34,15 +34,16 @@ class ShiftNodeConfig:
             raise NodeParamError("strategy", self.strategy, "'eline', 'fuzzy' or '' (config file)")
 
 
+DRIVER_FIELDS = ("accelerator_pedal", "brake_pedal", "kickdown")   # the driver's, not the plant's echo
+
+
 def shift_inputs(state: Any, driver: Any, clutch: Any) -> ShiftInputs:
-    """ShiftInputs by field name from the three messages (missing peers keep the defaults)."""
+    """ShiftInputs by field name: driver fields from DriverInput, the rest from the plant state
+    or the clutch status (a peer not heard from yet leaves its fields at the defaults)."""
     values: dict[str, Any] = {}
     for f in fields(ShiftInputs):
-        if f.name == "clutch_phase":
-            if clutch is not None:
-                values[f.name] = clutch.phase
-            continue
-        for source in (state, driver, clutch):
+        sources = (driver,) if f.name in DRIVER_FIELDS else (state, clutch)
+        for source in sources:
             if source is not None and hasattr(source, f.name):
                 values[f.name] = getattr(source, f.name)
                 break
@@ -65,7 +66,10 @@ class ShiftNode(ControllerNode):
 
     def compute(self, now_s: float, state: Any, peers: dict[str, Any]) -> tuple[Any, Any]:
         out = self.controller.step(now_s, shift_inputs(state, peers.get("driver"), peers.get("clutch")))
-        return fill_msg(GearCommand(), out.gear_command), fill_msg(ShiftStatus(), out.status)
+        command = fill_msg(GearCommand(), out.gear_command, names=("target_gear", "shift_force_n"))
+        command.accelerator_pedal_limit = float(out.engine_request.accelerator_pedal_limit)
+        command.engine_intervention = command.accelerator_pedal_limit < 1.0
+        return command, fill_msg(ShiftStatus(), out.status)
 
 
 def main(args: list[str] | None = None) -> None:

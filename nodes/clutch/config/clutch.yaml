@@ -1,0 +1,59 @@
+# Clutch controller parameters: the controller's BELIEF about the hardware plus its fixed
+# thresholds. The plant (nodes/plant) owns the true hardware; the two may differ (touch-point
+# drift from facing wear is estimated on line, see touch_point.py). SI units unless named.
+clutch:
+  # Belief = the nominal (as-built) hardware, i.e. the plant's nodes/plant/config/octavia.yaml
+  # values without wear; the touch-point drift is what the controller adapts on line.
+  friction:
+    faces: 2                    # n: single dry plate, two friction interfaces
+    # R_S = 2(R_z^3 - R_w^3) / (3(R_z^2 - R_w^2)) (seed 001) for the example disc
+    # r_i 62.98 mm, r_o 87.21 mm (Hindawi 2013 clutch contact paper, vehicle_params.md) = 75.75 mm
+    mean_radius_m: 0.07575
+    mu_static: 0.35             # mu0, organic facings 0.30-0.45 (vehicle_params.md)
+    mu_slip_exponent_s: 0.0005  # b in mu0*e^(b|w|), nominal value of the plant config
+  clamp_force:
+    # F_n over lift below the touch point (lift = touch point - travel); nominal characteristic
+    # of the plant config (diaphragm plateau + progressive cushion spring, 5730 N closed:
+    # n*F*R_S*mu0 = 304 Nm = 1.4 x the 217 Nm engine peak).
+    touch_point_mm: 7.0
+    lift_mm: [0.0, 0.5, 1.0, 2.0, 3.0, 4.0, 5.0, 6.0, 7.0]
+    force_n: [0.0, 400.0, 1000.0, 2200.0, 3300.0, 4200.0, 4900.0, 5400.0, 5730.0]
+  actuator:
+    time_constant_s: 0.02       # electro-hydraulic release actuator (plant config value)
+    max_rate_mm_s: 100.0        # full 10 mm stroke in 0.1 s (plant config value)
+    min_travel_mm: 0.0          # end stop: closed
+    max_travel_mm: 10.0         # end stop: fully released
+  engine:
+    inertia_kg_m2: 0.2147       # J_M, FC_CI67_emis.m (vehicle_params.md)
+    idle_speed_rad_s: 94.25     # 900 rpm (ORNL map)
+  control:
+    control_period_s: 0.01      # controllers run at 100 Hz
+    open_travel_mm: 9.5         # commanded when opening (2.5 mm past the nominal touch point)
+    open_margin_mm: 0.5         # is_open once travel >= touch point estimate + this
+    approach_margin_mm: 0.8     # fast approach stops this far before the touch point
+    approach_rate_mm_s: 10.0    # then creeps onto the touch point at this rate
+    speed_loop_time_constant_s: 0.12  # slip control: engine-speed error decays with this
+    speed_integral_time_s: 0.4        # integral action: absorbs touch-point / friction belief errors
+    speed_integral_limit_nm: 80.0     # anti-windup bound of the integral torque
+    torque_fall_rate_factor: 3.0      # commanded M_K may fall this many times faster than it rises
+    min_torque_ref_nm: 20.0     # floor of the engine torque that scales the rise rate
+    anti_stall_speed_rad_s: 62.8      # 600 rpm: open whatever shift says
+    anti_stall_recover_speed_rad_s: 83.8  # 800 rpm: resume normal logic
+    lock_min_input_speed_rad_s: 78.5  # 750 rpm: lock only once the input shaft turns this fast;
+                                      # closing with a gear in below it runs the drive-away logic
+    lock_slip_epsilon_rad_s: 3.0      # lock-up slip law dw/dt = -(w + eps)/tau reaches 0 in finite time
+    locked_slip_rad_s: 0.5      # |slip| below this = locked
+    close_rate_mm_s: 30.0       # after lock: travel ramps to 0 at this rate (torque unaffected)
+    closed_travel_mm: 0.05      # travel at or below this = closed
+    shift_close_time_constant_s: 0.12 # torque-matched closing after a gear change
+    pedal_drive_threshold: 0.02 # pedal above this starts a drive-away
+    pedal_rate_time_constant_s: 0.05  # low-pass on the differentiated pedal
+    speed_derivative_time_constant_s: 0.05  # low-pass on the input-shaft speed and its derivative
+    creep_enabled: false
+    creep_torque_nm: 12.0       # clutch torque target while creeping at zero pedal
+    max_engagement_time_s: 3.0  # drive-away: engagement start -> lock-up
+  touch_point:
+    torque_threshold_nm: 3.0    # M_K estimate (M_nap - J_M dw/dt) that counts as "touching"
+    confirm_samples: 3          # consecutive samples above the threshold
+    gain: 0.6                   # first-order filter gain per detected engagement
+    max_drift_mm: 2.5           # estimate kept within nominal +- this

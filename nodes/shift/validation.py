@@ -1,0 +1,115 @@
+"""Typed, range-checked parameter dataclasses built from YAML mappings.
+
+Every field declares its allowed range (or choices) in its metadata, so a bad value is refused
+with a message naming the file, the dotted key and the allowed range, instead of surfacing later
+as a wrong shift.
+"""
+from __future__ import annotations
+
+import dataclasses
+import math
+import typing
+from pathlib import Path
+from typing import Any, Mapping, TypeVar
+
+import yaml
+
+T = TypeVar("T")
+
+
+class ConfigError(ValueError):
+    """A parameter file or mapping is malformed or holds a value outside its allowed range."""
+
+
+def ranged(lo: float, hi: float, unit: str = "", **kwargs: Any) -> Any:
+    """A dataclass field whose value must lie in the closed interval [lo, hi]."""
+    return dataclasses.field(metadata={"range": (lo, hi), "unit": unit}, **kwargs)
+
+
+def choice(*allowed: str, **kwargs: Any) -> Any:
+    """A dataclass field whose value must be one of ``allowed``."""
+    return dataclasses.field(metadata={"choices": allowed}, **kwargs)
+
+
+def _describe(field: dataclasses.Field) -> str:
+    if "range" in field.metadata:
+        lo, hi = field.metadata["range"]
+        unit = field.metadata.get("unit", "")
+        return f"[{lo:g}, {hi:g}]{(' ' + unit) if unit else ''}"
+    if "choices" in field.metadata:
+        return " | ".join(field.metadata["choices"])
+    return "any"
+
+
+def _convert(value: Any, hint: Any, key: str, field: dataclasses.Field) -> Any:
+    origin = typing.get_origin(hint)
+    if dataclasses.is_dataclass(hint):
+        if not isinstance(value, Mapping):
+            raise ConfigError(f"{key}: expected a mapping, got {value!r}")
+        return from_mapping(hint, value, key)
+    if origin is tuple:
+        item_hint = typing.get_args(hint)[0]
+        if not isinstance(value, (list, tuple)) or not value:
+            raise ConfigError(f"{key}: expected a non-empty list, got {value!r} (allowed {_describe(field)})")
+        return tuple(_scalar(v, item_hint, f"{key}[{i}]", field) for i, v in enumerate(value))
+    return _scalar(value, hint, key, field)
+
+
+def _scalar(value: Any, hint: Any, key: str, field: dataclasses.Field) -> Any:
+    if hint is bool:
+        if not isinstance(value, bool):
+            raise ConfigError(f"{key}: expected true/false, got {value!r}")
+        return value
+    if hint is str:
+        if not isinstance(value, str):
+            raise ConfigError(f"{key}: expected a string, got {value!r} (allowed {_describe(field)})")
+        choices = field.metadata.get("choices")
+        if choices and value not in choices:
+            raise ConfigError(f"{key}: {value!r} is not allowed (allowed {_describe(field)})")
+        return value
+    if hint in (int, float):
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
+            raise ConfigError(f"{key}: expected a number, got {value!r} (allowed {_describe(field)})")
+        if hint is int and int(value) != value:
+            raise ConfigError(f"{key}: expected an integer, got {value!r} (allowed {_describe(field)})")
+        number = hint(value)
+        lo, hi = field.metadata.get("range", (-math.inf, math.inf))
+        if not (math.isfinite(number) and lo <= number <= hi):
+            raise ConfigError(f"{key}: {value!r} is outside the allowed range {_describe(field)}")
+        return number
+    raise ConfigError(f"{key}: unsupported parameter type {hint!r}")
+
+
+def from_mapping(cls: type[T], data: Mapping[str, Any], where: str) -> T:
+    """Build dataclass ``cls`` from ``data``; ``where`` prefixes every error (file or key path)."""
+    hints = typing.get_type_hints(cls)
+    known = {f.name: f for f in dataclasses.fields(cls)}
+    unknown = sorted(set(data) - set(known))
+    if unknown:
+        raise ConfigError(f"{where}: unknown key(s) {unknown}; allowed: {sorted(known)}")
+    values: dict[str, Any] = {}
+    for name, field in known.items():
+        key = f"{where}.{name}"
+        if name not in data:
+            has_default = (field.default is not dataclasses.MISSING
+                           or field.default_factory is not dataclasses.MISSING)
+            if has_default:
+                continue
+            raise ConfigError(f"{key}: missing (allowed {_describe(field)})")
+        values[name] = _convert(data[name], hints[name], key, field)
+    try:
+        return cls(**values)
+    except (TypeError, ValueError) as exc:
+        raise ConfigError(f"{where}: {exc}") from exc
+
+
+def load_yaml_mapping(path: Path) -> Mapping[str, Any]:
+    """Read a YAML file whose top level is a mapping; errors name the file."""
+    try:
+        with open(path, encoding="utf-8") as stream:
+            data = yaml.safe_load(stream)
+    except (OSError, yaml.YAMLError) as exc:
+        raise ConfigError(f"{path}: cannot read parameters: {exc}") from exc
+    if not isinstance(data, Mapping):
+        raise ConfigError(f"{path}: expected a mapping at the top level")
+    return data
