@@ -13,7 +13,8 @@ A scenario is YAML::
       target_speed_km_h: [[40, null], [45, 90], [70, 90], [70.01, null]]   # speed tracking while not null
 
 Where ``target_speed_km_h`` is not null, a speed-tracking driver (nodes/driver/speed_driver.py)
-produces pedal and brake instead of the pedal/brake channels.
+produces pedal and brake instead of the pedal/brake channels. ``drive_cycle: nedc`` follows a
+standard trace (nodes/driver/data/) for the whole scenario; duration_s then defaults to its length.
 """
 from __future__ import annotations
 
@@ -24,7 +25,10 @@ from typing import Any
 
 import yaml
 
+from nodes.driver.drive_cycle import DriveCycle, DriveCycleError, load_cycle
+
 SCENARIO_DIR = Path(__file__).resolve().parent / "scenarios"
+CYCLE_DIR = Path(__file__).resolve().parent / "data"
 CHANNEL_RANGES: dict[str, tuple[float, float]] = {
     "accelerator_pedal": (0.0, 1.0),
     "brake_pedal": (0.0, 1.0),
@@ -82,13 +86,17 @@ class Scenario:
     duration_s: float
     channels: dict[str, Channel]
     source: str = "<memory>"
+    drive_cycle: DriveCycle | None = None
 
     def sample(self, t_s: float) -> DriverSample:
         def value(name: str, default: float = 0.0) -> float:
             channel = self.channels.get(name)
             return default if channel is None else channel.at(t_s)
 
-        target = value("target_speed_km_h", math.nan)
+        if self.drive_cycle is not None:
+            target = float(self.drive_cycle.speed_m_s_at(t_s)) * 3.6
+        else:
+            target = value("target_speed_km_h", math.nan)
         return DriverSample(
             accelerator_pedal=value("accelerator_pedal"),
             brake_pedal=value("brake_pedal"),
@@ -127,17 +135,24 @@ def _parse_channel(source: str, name: str, raw: Any) -> Channel:
 def parse_scenario(data: Any, source: str = "<memory>") -> Scenario:
     if not isinstance(data, dict):
         raise ScenarioError(f"{source}: a scenario is a mapping with name, duration_s and channels")
-    unknown = set(data) - {"name", "description", "duration_s", "channels"}
+    unknown = set(data) - {"name", "description", "duration_s", "channels", "drive_cycle"}
     if unknown:
         raise ScenarioError(f"{source}: unknown key(s) {', '.join(sorted(unknown))}")
-    duration = data.get("duration_s")
+    cycle = None
+    if "drive_cycle" in data:
+        path = CYCLE_DIR / f"{data['drive_cycle']}.yaml"
+        try:
+            cycle = load_cycle(path)
+        except (DriveCycleError, OSError) as error:
+            raise ScenarioError(f"{source}: drive_cycle {data['drive_cycle']!r}: {error}") from error
+    duration = data.get("duration_s", cycle.duration_s if cycle is not None else None)
     if not isinstance(duration, (int, float)) or not 0 < duration <= 36000:
         raise ScenarioError(f"{source}: duration_s = {duration!r} must be in (0, 36000]")
-    channels_raw = data.get("channels")
-    if not isinstance(channels_raw, dict) or not channels_raw:
+    channels_raw = data.get("channels", {} if cycle is not None else None)
+    if not isinstance(channels_raw, dict) or (not channels_raw and cycle is None):
         raise ScenarioError(f"{source}: channels must be a non-empty mapping")
     channels = {name: _parse_channel(source, name, raw) for name, raw in channels_raw.items()}
-    return Scenario(str(data.get("name", Path(source).stem)), float(duration), channels, source)
+    return Scenario(str(data.get("name", Path(source).stem)), float(duration), channels, source, cycle)
 
 
 def load_scenario(path_or_name: str | Path) -> Scenario:
