@@ -137,7 +137,10 @@ class CanBridgeNode(Node):
     def shutdown(self) -> None:
         self._stop.set()
         self._thread.join(timeout=2.0)
-        self.supervisor.shutdown()
+        try:
+            self.supervisor.shutdown()
+        except (can.CanError, OSError) as error:   # the bus (server) is already gone: nothing to close
+            self.get_logger().warning(f"closing the CAN bus: {error}")
 
 
 def _exit(node: Any) -> None:

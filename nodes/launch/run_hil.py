@@ -169,7 +169,7 @@ def main(argv: list[str] | None = None) -> int:
         failure = "startup"
     finally:
         order = ["driver", "shift", "clutch", "plant", "can_bridge", "monitor", "can_bus"]
-        supervisor.stop_all(order)
+        supervisor.stop_all(order, last=("can_bus",))
 
     if failure not in (None, "timeout", "startup"):
         print(f"run_hil: node '{failure.name}' died with exit code {failure.returncode}; last lines of {failure.log_path}:",

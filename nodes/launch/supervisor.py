@@ -61,9 +61,21 @@ class Supervisor:
         except ProcessLookupError:
             pass
 
-    def stop_all(self, order: list[str] | None = None, grace_s: float = 6.0) -> None:
+    def stop_all(self, order: list[str] | None = None, grace_s: float = 6.0, last: tuple[str, ...] = ()) -> None:
+        """Stop every child; those named in ``last`` (infrastructure, e.g. the bus server) only
+        after all the others have ended."""
         names = [n for n in (order or reversed(list(self.children))) if n in self.children]
         names += [n for n in self.children if n not in names]
+        first = [n for n in names if n not in last]
+        self._stop(first, grace_s)
+        self._stop([n for n in names if n in last], grace_s)
+        for child in self.children.values():
+            if child.process is not None and child.returncode is None:
+                child.returncode = child.process.wait()
+            if child.log_file is not None and not child.log_file.closed:
+                child.log_file.close()
+
+    def _stop(self, names: list[str], grace_s: float) -> None:
         for sig, wait_s in ((signal.SIGINT, grace_s), (signal.SIGTERM, 3.0), (signal.SIGKILL, 2.0)):
             alive = [self.children[n] for n in names if self.children[n].returncode is None]
             if not alive:
@@ -74,11 +86,6 @@ class Supervisor:
             while time.monotonic() < deadline and any(c.process.poll() is None for c in alive):
                 time.sleep(0.05)
             self.poll()
-        for child in self.children.values():
-            if child.process is not None and child.returncode is None:
-                child.returncode = child.process.wait()
-            if child.log_file is not None and not child.log_file.closed:
-                child.log_file.close()
 
     @staticmethod
     def tail(child: Child, lines: int = 15) -> str:

@@ -1,0 +1,107 @@
+"""The main job: runs to its summary, stops cleanly on Ctrl-C, reports a dead node, leaves no orphans."""
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pytest
+
+pytestmark = pytest.mark.graph
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def descendants_alive(run_dir: Path) -> list[str]:
+    """Command lines of live processes that belong to this run (they carry its params file)."""
+    marker = str(run_dir)
+    alive = []
+    for pid_dir in Path("/proc").iterdir():
+        if not pid_dir.name.isdigit():
+            continue
+        try:
+            cmdline = (pid_dir / "cmdline").read_bytes().replace(b"\0", b" ").decode(errors="replace")
+        except OSError:
+            continue
+        if marker in cmdline:
+            alive.append(f"{pid_dir.name}: {cmdline}")
+    return alive
+
+
+def start_run(procs, run_dir: Path, *extra: str) -> subprocess.Popen:
+    return procs.start("run_hil", [sys.executable, "-m", "nodes.launch.run_hil", "--run-dir", str(run_dir),
+                                   "--no-plots", *extra])
+
+
+def test_short_scenario_runs_to_its_summary(procs, tmp_path):
+    run_dir = tmp_path / "run"
+    proc = start_run(procs, run_dir, "--scenario", "short")
+    assert proc.wait(timeout=600) == 0, procs.log("run_hil")
+    out = procs.log("run_hil")
+    assert "== Run summary ==" in out and "simulated time" in out
+    if not Path("/sys/class/net/vcan0").exists():
+        assert "no vcan0 on this machine: CAN on the embedded default bus" in out
+    summary = json.loads((run_dir / "summary.json").read_text())
+    assert summary["sim_time_s"] >= 11.5, "the whole 12 s scenario was simulated"
+    assert summary["samples"] >= 1150 and summary["max_speed_km_h"] > 5.0, "the car pulled away"
+    assert not summary["engine_stalled"]
+    assert (run_dir / "run.mcap").stat().st_size > 10_000
+    params = (run_dir / "params.yaml").read_text()
+    assert "lockstep_participants" in params
+    assert not descendants_alive(run_dir), descendants_alive(run_dir)
+
+
+def test_ctrl_c_stops_every_node_cleanly(procs, tmp_path):
+    run_dir = tmp_path / "run"
+    proc = start_run(procs, run_dir, "--scenario", "default")
+    state_csv = run_dir / "data" / "plant_state.csv"
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline:            # wait until the graph is really running
+        if state_csv.exists() and state_csv.stat().st_size > 20_000:
+            break
+        assert proc.poll() is None, procs.log("run_hil")
+        time.sleep(0.2)
+    os.kill(proc.pid, signal.SIGINT)
+    assert proc.wait(timeout=60) == 130
+    out = procs.log("run_hil")
+    assert "stopped by the user" in out and "== Run summary ==" in out
+    assert json.loads((run_dir / "summary.json").read_text())["samples"] > 100
+    assert not descendants_alive(run_dir), descendants_alive(run_dir)
+
+
+def test_a_node_that_dies_is_reported_with_its_exit_code_and_log(procs, tmp_path):
+    run_dir = tmp_path / "run"
+    proc = start_run(procs, run_dir, "--scenario", "default")
+    shift_log = run_dir / "logs" / "shift.log"
+    deadline = time.monotonic() + 300
+    victim = None
+    while victim is None and time.monotonic() < deadline:
+        for line in descendants_alive(run_dir):
+            if "nodes.shift.node" in line and shift_log.exists() and "shift controller up" in shift_log.read_text():
+                victim = int(line.split(":")[0])
+        assert proc.poll() is None, procs.log("run_hil")
+        time.sleep(0.2)
+    assert victim is not None
+    os.kill(victim, signal.SIGKILL)
+    assert proc.wait(timeout=120) == 1
+    out = procs.log("run_hil")
+    assert "node 'shift' died with exit code -9" in out
+    assert "shift controller up" in out, "the tail of its log is shown"
+    assert not descendants_alive(run_dir), descendants_alive(run_dir)
+
+
+@pytest.mark.slow
+def test_main_command_from_a_fresh_clone(tmp_path):
+    """The README's first command on a fresh clone of what is committed (setup included)."""
+    clone = tmp_path / "clone"
+    subprocess.run(["git", "clone", "-q", str(ROOT), str(clone)], check=True, timeout=120)
+    env = {k: v for k, v in os.environ.items() if not k.startswith(("AMENT_", "COLCON_", "VIRTUAL_ENV", "PYTHONPATH", "CMAKE_PREFIX"))}
+    env["PATH"] = os.pathsep.join(p for p in env["PATH"].split(os.pathsep) if ".venv" not in p)
+    env["ROS_DOMAIN_ID"] = str(200 + os.getpid() % 30)
+    result = subprocess.run(["bash", "scripts/run_hil.sh", "--scenario", "short", "--no-plots"], cwd=clone, env=env,
+                            capture_output=True, text=True, timeout=1500)
+    assert result.returncode == 0, result.stdout[-3000:] + result.stderr[-3000:]
+    assert "== Run summary ==" in result.stdout
