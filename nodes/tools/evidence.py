@@ -25,6 +25,7 @@ SUITES: dict[str, dict[str, str]] = {
         "shift": "nodes.shift.compare",
         "can": "can_bridge.validation",
         "coastdown": "nodes.replay.coastdown_validation",
+        "open_loop": "nodes.replay.open_loop",
     },
     "bench": {
         "plant": "nodes.plant.bench",

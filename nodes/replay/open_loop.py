@@ -1,0 +1,274 @@
+"""Seed 001's open-loop validation: recorded inputs drive the plant, outputs are compared.
+
+Why: seed 001 validated its powertrain model by feeding the measured throttle and clutch-fork
+inputs into the simulation and comparing the drive-shaft torque with the measured one in the
+time domain (its Fig. 5). Here the recorded pedal, brake, clutch release travel (the fork
+position), gear command and shift force drive the pure plant; simulated vs recorded
+drive-shaft torque (mean of left and right, as seed 001), engine speed and driven-wheel
+speeds are compared by RMSE, max error, correlation and lag (cross-correlation peak).
+
+The gear shift is event-driven: the model synchronises a few ms later or earlier than the
+car, and a shift force cut when the *car's* gear went in would leave the model in neutral, so
+the last recorded shift force is held while the model's gear differs from the command (the
+shift actuator's own position loop does the same).
+
+The recorded release travel is the actuator's *output*, so the replay model's actuator is
+made transparent (time constant 0.1 ms, 5000 mm/s): the fork position then sets the clamp
+force directly, as in seed 001. Unknown to the replay: road grade, the car's true parameters.
+
+Acceptance (ours, seed 001 gives no number): correlation >= 0.9 for every compared signal.
+
+CLI: ``python -m nodes.replay.open_loop --inputs data/sample/drive_open_loop.csv --out-dir D``.
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import json
+import math
+import sys
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+from scipy import signal
+
+from nodes.common.results import Metric, check, report
+from nodes.plant.model import PlantModel
+from nodes.plant.params import PlantParams, load_params
+from nodes.plant.state import PlantInputs, PlantState
+
+SUITE = "open_loop"
+SAMPLE_RECORD = Path(__file__).resolve().parents[2] / "data" / "sample" / "drive_open_loop.csv"
+PLANT_DT_S = 1e-3
+MIN_CORRELATION = 0.9
+MAX_LAG_S = 0.5
+RAD_S_TO_RPM = 30.0 / math.pi
+INPUT_COLUMNS = ("accelerator_pedal", "brake_pedal", "release_travel_mm", "target_gear", "shift_force_n")
+MEASURED_COLUMNS = ("drive_shaft_torque_left_nm", "drive_shaft_torque_right_nm", "engine_speed_rad_s",
+                    "wheel_speed_fl_rad_s", "wheel_speed_fr_rad_s")
+# compared signal -> (unit, how to get it from a dict of columns)
+COMPARED: dict[str, str] = {"drive_shaft_torque_mean_nm": "Nm", "engine_speed_rpm": "rpm",
+                            "wheel_speed_fl_rad_s": "rad/s", "wheel_speed_fr_rad_s": "rad/s"}
+
+
+class OpenLoopError(Exception):
+    """The record cannot be used (missing, empty, malformed; the message names file:line)."""
+
+
+@dataclass(frozen=True)
+class Record:
+    """A recorded drive: row k holds the inputs applied during (t_{k-1}, t_k] and the
+    measurements at t_k (t_{-1} = 0)."""
+
+    source: str
+    time_s: np.ndarray
+    columns: dict[str, np.ndarray]
+    bad_lines: int = 0
+
+
+@dataclass(frozen=True)
+class SignalComparison:
+    """Simulated vs recorded: errors in the signal's unit, lag > 0 = simulation late."""
+
+    name: str
+    unit: str
+    rmse: float
+    max_abs_error: float
+    correlation: float
+    lag_s: float
+    measured_range: float
+
+
+def read_record(path: Path, skip_bad: bool = False) -> Record:
+    """CSV with a header row (``#`` lines are comments); bad rows -> error naming file:line."""
+    path = Path(path)
+    try:
+        lines = path.read_text(encoding="utf-8").splitlines()
+    except (OSError, UnicodeDecodeError) as exc:
+        raise OpenLoopError(f"{path}: cannot read: {exc}") from exc
+    numbered = [(i, line) for i, line in enumerate(lines, start=1) if line.strip() and not line.startswith("#")]
+    if len(numbered) < 3:
+        raise OpenLoopError(f"{path}: empty (need a header row and at least two data rows)")
+    header_no, header = numbered[0]
+    names = next(csv.reader([header]))
+    missing = [c for c in ("time_s", *INPUT_COLUMNS, *MEASURED_COLUMNS) if c not in names]
+    if missing:
+        raise OpenLoopError(f"{path}:{header_no}: missing columns {missing}")
+    rows, bad, last_t = [], 0, -math.inf
+    for line_no, line in numbered[1:]:
+        cells = next(csv.reader([line]))
+        try:
+            if len(cells) != len(names):
+                raise ValueError(f"{len(cells)} fields, header has {len(names)}")
+            values = [float(c) for c in cells]
+            if not all(math.isfinite(v) for v in values):
+                raise ValueError("non-finite value")
+            if values[names.index("time_s")] <= last_t:
+                raise ValueError("time_s not increasing")
+        except ValueError as exc:
+            if skip_bad:
+                bad += 1
+                continue
+            raise OpenLoopError(f"{path}:{line_no}: malformed row {line!r}: {exc}") from exc
+        last_t = values[names.index("time_s")]
+        rows.append(values)
+    if len(rows) < 2:
+        raise OpenLoopError(f"{path}: fewer than two usable rows")
+    data = np.array(rows)
+    columns = {name: data[:, i] for i, name in enumerate(names)}
+    return Record(str(path), columns["time_s"], columns, bad)
+
+
+def replay_params(params: PlantParams | None = None) -> PlantParams:
+    """The model for the replay: ``params`` with a transparent clutch actuator (see module doc)."""
+    return (params or load_params()).replace(**{"clutch_actuator.time_constant_s": 1e-4,
+                                                "clutch_actuator.max_rate_mm_s": 5000.0})
+
+
+def simulate(record: Record, params: PlantParams | None = None) -> dict[str, np.ndarray]:
+    """Drive the plant open loop with the record's inputs; outputs at the record's times."""
+    model = PlantModel(replay_params(params), dt_s=PLANT_DT_S)
+    v0 = float(record.columns["vehicle_speed_m_s"][0]) if "vehicle_speed_m_s" in record.columns else 0.0
+    model.reset(vehicle_speed_m_s=max(v0, 0.0), gear=0)
+    c = record.columns
+    out = {name: np.empty(record.time_s.size) for name in MEASURED_COLUMNS}
+    previous_s, held_force_n = 0.0, 0.0
+    state: PlantState = model.state
+    for k, t in enumerate(record.time_s):
+        steps = max(1, int(round((t - previous_s) / PLANT_DT_S)))
+        previous_s = t
+        target = int(round(c["target_gear"][k]))
+        force = float(c["shift_force_n"][k])
+        held_force_n = force if force > 0.0 else held_force_n
+        if force <= 0.0 and state.gear_engaged != target:
+            force = held_force_n   # the shift actuator pushes until its gear is in (module doc)
+        state = model.step(PlantInputs(
+            accelerator_pedal=float(c["accelerator_pedal"][k]), brake_pedal=float(c["brake_pedal"][k]),
+            release_travel_setpoint_mm=float(c["release_travel_mm"][k]), target_gear=target,
+            shift_force_n=force), steps)
+        for name in MEASURED_COLUMNS:
+            out[name][k] = getattr(state, name)
+    return out
+
+
+def compared_signals(columns: dict[str, np.ndarray]) -> dict[str, np.ndarray]:
+    """The compared quantities from raw columns (seed 001 averages the two drive shafts)."""
+    return {"drive_shaft_torque_mean_nm": 0.5 * (columns["drive_shaft_torque_left_nm"] + columns["drive_shaft_torque_right_nm"]),
+            "engine_speed_rpm": columns["engine_speed_rad_s"] * RAD_S_TO_RPM,
+            "wheel_speed_fl_rad_s": columns["wheel_speed_fl_rad_s"], "wheel_speed_fr_rad_s": columns["wheel_speed_fr_rad_s"]}
+
+
+def lag_s(time_s: np.ndarray, measured: np.ndarray, simulated: np.ndarray, max_lag_s: float = MAX_LAG_S) -> float:
+    """Shift of ``simulated`` against ``measured`` at the cross-correlation peak within
+    +-max_lag (uniform sampling assumed: the median step is used)."""
+    dt = float(np.median(np.diff(time_s)))
+    a, b = measured - measured.mean(), simulated - simulated.mean()
+    xc = signal.correlate(b, a, mode="full", method="fft")
+    lags = signal.correlation_lags(b.size, a.size, mode="full")
+    window = np.abs(lags) <= int(round(max_lag_s / dt))
+    return float(lags[window][np.argmax(xc[window])] * dt)
+
+
+def compare(name: str, unit: str, time_s: np.ndarray, measured: np.ndarray, simulated: np.ndarray) -> SignalComparison:
+    error = simulated - measured
+    with np.errstate(invalid="ignore"):
+        corr = float(np.corrcoef(measured, simulated)[0, 1]) if np.std(measured) > 0 and np.std(simulated) > 0 else math.nan
+    return SignalComparison(name, unit, float(np.sqrt(np.mean(error ** 2))), float(np.max(np.abs(error))), corr,
+                            lag_s(time_s, measured, simulated), float(np.ptp(measured)))
+
+
+def plot_fig5(time_s: np.ndarray, measured: dict[str, np.ndarray], simulated: dict[str, np.ndarray], path: Path) -> Path:
+    """Simulated (sym) vs recorded (meas) signals like seed 001's Fig. 5, plus a zoom on the
+    first pull-away for the drive-shaft torque."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(5, 1, figsize=(11, 13))
+    names = list(COMPARED)
+    for ax, name in zip(axes[:4], names):
+        ax.plot(time_s, measured[name], "-", lw=0.7, color="tab:blue", label=f"{name} recorded (meas)")
+        ax.plot(time_s, simulated[name], "-", lw=0.7, color="tab:red", alpha=0.8, label=f"{name} simulated (sym)")
+        ax.set_ylabel(COMPARED[name])
+        ax.grid(True, alpha=0.3)
+        ax.legend(fontsize=7, loc="upper right")
+    zoom = time_s <= min(time_s[-1], time_s[0] + 12.0)
+    ax = axes[4]
+    name = names[0]
+    ax.plot(time_s[zoom], measured[name][zoom], "-", color="tab:blue", label="MA recorded (meas)")
+    ax.plot(time_s[zoom], simulated[name][zoom], "--", color="tab:red", label="MA simulated (sym)")
+    ax.set_title("drive-shaft torque, first 12 s (pull-away, like seed 001 Fig. 5)")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("Nm")
+    ax.grid(True, alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    fig.savefig(path, dpi=100)
+    plt.close(fig)
+    return path
+
+
+def summary_table(comparisons: list[SignalComparison]) -> str:
+    """Markdown table of the comparison."""
+    lines = ["| signal | unit | RMSE | max error | correlation | lag [s] | recorded range |",
+             "|---|---|---|---|---|---|---|"]
+    for c in comparisons:
+        lines.append(f"| {c.name} | {c.unit} | {c.rmse:.3f} | {c.max_abs_error:.3f} | {c.correlation:.4f} | "
+                     f"{c.lag_s:+.3f} | {c.measured_range:.2f} |")
+    return "\n".join(lines)
+
+
+def validate(record_path: Path, out_dir: Path, params: PlantParams | None = None,
+             skip_bad: bool = False) -> tuple[list[SignalComparison], list[Metric]]:
+    """Replay, compare, write the plot, table and JSON into ``out_dir``; figures for validate.sh."""
+    record = read_record(record_path, skip_bad)
+    simulated_raw = simulate(record, params)
+    measured = compared_signals(record.columns)
+    simulated = compared_signals(simulated_raw)
+    comparisons = [compare(n, u, record.time_s, measured[n], simulated[n]) for n, u in COMPARED.items()]
+    out_dir = Path(out_dir)
+    out_dir.mkdir(parents=True, exist_ok=True)
+    plot_fig5(record.time_s, measured, simulated, out_dir / "open_loop_fig5.png")
+    table = summary_table(comparisons)
+    (out_dir / "open_loop_summary.md").write_text(
+        f"# Open-loop validation (seed 001 method)\n\nrecord: {record.source} ({record.time_s.size} rows, "
+        f"{record.bad_lines} skipped)\n\n{table}\n", encoding="utf-8")
+    (out_dir / "open_loop.json").write_text(json.dumps(
+        {"record": record.source, "rows": int(record.time_s.size), "bad_lines": record.bad_lines,
+         "signals": [asdict(c) for c in comparisons]}, indent=2) + "\n", encoding="utf-8")
+    metrics: list[Metric] = []
+    for c in comparisons:
+        metrics += [report(SUITE, f"{c.name}_rmse", c.rmse, c.unit),
+                    report(SUITE, f"{c.name}_max_abs_error", c.max_abs_error, c.unit),
+                    check(SUITE, f"{c.name}_correlation", c.correlation, "-", ge=MIN_CORRELATION),
+                    report(SUITE, f"{c.name}_lag", c.lag_s, "s")]
+    return comparisons, metrics
+
+
+def run(out_dir: Path) -> list[Metric]:
+    """Suite "open_loop": the synthetic sample drive replayed on the nominal model."""
+    return validate(SAMPLE_RECORD, Path(out_dir))[1]   # out_dir is already per suite
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(prog="python -m nodes.replay.open_loop", description=__doc__.splitlines()[0])
+    parser.add_argument("--inputs", type=Path, default=SAMPLE_RECORD, help="open-loop record CSV")
+    parser.add_argument("--out-dir", type=Path, default=Path("results/open_loop"))
+    parser.add_argument("--params", type=Path, default=None, help="plant parameter YAML (default: the nominal model)")
+    parser.add_argument("--skip-bad", action="store_true", help="count malformed rows and go on")
+    args = parser.parse_args(argv)
+    try:
+        params = load_params(args.params) if args.params else None
+        comparisons, _ = validate(args.inputs, args.out_dir, params, args.skip_bad)
+    except (OpenLoopError, ValueError) as exc:
+        print(f"open_loop: error: {exc}", file=sys.stderr)
+        raise SystemExit(2) from exc
+    print(summary_table(comparisons))
+    print(f"wrote {args.out_dir / 'open_loop_fig5.png'}, open_loop_summary.md, open_loop.json")
+
+
+if __name__ == "__main__":
+    main()
