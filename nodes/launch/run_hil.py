@@ -89,7 +89,8 @@ def write_params(run_dir: Path, args: argparse.Namespace, nodes: dict[str, str],
     def set_(node: str, **values: object) -> None:
         params.setdefault(f"/{node}", {}).setdefault("ros__parameters", {}).update(values)
 
-    set_("plant", clock_mode=args.clock_mode, lockstep_participants=[n for n in nodes if GRAPH[n][1]])
+    set_("plant", clock_mode=args.clock_mode, lockstep_participants=[n for n in nodes if GRAPH[n][1]],
+         lockstep_min_subscribers=len([n for n in nodes if n != "plant"]))   # every other node reads /plant/state
     set_("driver", clock_mode=args.clock_mode, scenario=str(args.scenario))
     set_("monitor", run_dir=str(run_dir))
     set_("clutch", clock_mode=args.clock_mode)

@@ -49,6 +49,7 @@ class PlantNodeConfig:
     lockstep_participants: tuple[str, ...] = ("driver", "clutch", "shift")
     lockstep_timeout_s: float = 2.0
     lockstep_startup_timeout_s: float = 60.0   # the first step waits for every node to start
+    lockstep_min_subscribers: int = 0          # step 0 also waits until this many /plant/state readers matched
     command_timeout_s: float = 0.25
     initial_gear: int = 0
     initial_speed_m_s: float = 0.0
@@ -212,13 +213,24 @@ class PlantNode(Node):
         return inputs
 
     # --- lockstep ----------------------------------------------------------------------------
+    def _lockstep_ready(self) -> bool:
+        """Every participant answered; at step 0 also every expected reader (recorders) is matched,
+        so nothing of the run goes unrecorded."""
+        if not self.gate.ready():
+            return False
+        if self.gate.stamp_ns == 0 and self.state_pub.get_subscription_count() < self.cfg.lockstep_min_subscribers:
+            return time.monotonic() - self.gate.step_started_wall_s > self.cfg.lockstep_startup_timeout_s
+        return True
+
     def _lockstep_offer(self, source: str, msg: object) -> None:
         if self.cfg.clock_mode != "lockstep":
             return
-        if self.gate.offer(source, stamp_to_ns(msg.header.stamp), True) and self.gate.ready():
+        if self.gate.offer(source, stamp_to_ns(msg.header.stamp), True) and self._lockstep_ready():
             self._lockstep_advance()
 
     def _lockstep_advance(self) -> None:
+        if self.gate.stamp_ns == 0:
+            self._publish_state()   # once more, now that every reader is matched: step 0 is recorded too
         self.model.step(self._apply_safe_inputs(), n_steps=self.steps_per_publish)
         self.gate.start_step(self.gate.stamp_ns + self.period_ns, time.monotonic())
         self._publish_state()
@@ -230,7 +242,7 @@ class PlantNode(Node):
             self.get_logger().error(
                 f"lockstep: no answer from {', '.join(newly_stale)} within {self.cfg.lockstep_timeout_s} s at "
                 f"t={self.gate.stamp_ns / 1e9:.3f} s; applying the safe input and no longer waiting for it")
-        if self.gate.ready():
+        if self._lockstep_ready():
             self._lockstep_advance()
         else:
             self._publish_state()  # re-announce: late joiners and lost first messages

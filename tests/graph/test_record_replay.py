@@ -1,0 +1,65 @@
+"""Record -> replay -> decoded topics equal within resolution, through real processes:
+a CAN log replayed onto the embedded bus, decoded by the bridge node, recorded into MCAP by the
+topic recorder, and read back with the MCAP ROS 2 decoder (schemas from the file only)."""
+from __future__ import annotations
+
+import signal
+import sys
+from pathlib import Path
+
+import can
+import pytest
+
+pytestmark = pytest.mark.graph
+
+
+def write_log(path: Path, codec, n: int = 300) -> list[float]:
+    """Motor_1 every 10 ms with a known engine-speed ramp; returns the speeds sent."""
+    speeds = [800.0 + 7.25 * k for k in range(n)]
+    base = {s: 0.0 for s in codec.spec("Motor_1").signal_names}
+    with can.Logger(str(path)) as writer:
+        for k, rpm in enumerate(speeds):
+            data = codec.encode("Motor_1", {**base, "Engine_Speed": rpm, "Accelerator_Pedal": 20.0})
+            writer.on_message_received(can.Message(timestamp=1000.0 + 0.01 * k, arbitration_id=0x280,
+                                                   is_extended_id=False, data=data, channel="can0"))
+    return speeds
+
+
+def test_replayed_log_is_decoded_and_recorded_intact(procs, tmp_path):
+    from mcap.reader import make_reader
+    from mcap_ros2.decoder import DecoderFactory
+
+    from can_bridge.dbc_codec import DbcCodec
+    from can_bridge.embedded_bus import EmbeddedBusServer
+    from tests.graph.probe import Probe
+    from octavia_hil_interfaces.msg import MeasuredVehicleData
+
+    codec = DbcCodec()
+    log = tmp_path / "ramp.log"
+    speeds = write_log(log, codec)
+    server = EmbeddedBusServer()
+    url = server.start()
+    probe = Probe(procs.domain)
+    try:
+        measured = probe.subscribe(MeasuredVehicleData, "/can/measured")
+        procs.node("can_bridge", "can_bridge.node", {"interface": "remote", "channel": url, "listen_only": True})
+        mcap_path = tmp_path / "topics.mcap"
+        recorder = procs.start("topic_recorder", [sys.executable, "-m", "nodes.monitor.topic_recorder",
+                                                  "--out", str(mcap_path), "--topics", "/can/measured"])
+        probe.wait_for(lambda: "recording /can/measured" in procs.log("topic_recorder"), 60.0, "the recorder to subscribe")
+        replay = procs.start("replay", [sys.executable, "-m", "nodes.replay.replay", str(log), "-i", "remote", "-c", url])
+        assert replay.wait(timeout=120) == 0, procs.log("replay")
+        probe.wait_for(lambda: len(measured) >= len(speeds), 60.0, f"{len(speeds)} decoded frames")
+        recorder.send_signal(signal.SIGINT)
+        assert recorder.wait(timeout=30) == 0, procs.log("topic_recorder")
+    finally:
+        probe.close()
+        server.stop()
+    got = [m.engine_speed_rpm for m in measured]
+    assert got == pytest.approx(speeds, abs=0.25 / 2 + 1e-9), "decoded live within Motor_1's 0.25 rpm resolution"
+    with mcap_path.open("rb") as handle:
+        reader = make_reader(handle, decoder_factories=[DecoderFactory()])
+        recorded = [msg.engine_speed_rpm for _, channel, _, msg in reader.iter_decoded_messages()
+                    if channel.topic == "/can/measured"]
+    assert recorded == pytest.approx(speeds, abs=0.125 + 1e-9), "the MCAP holds every decoded frame, in order"
+    assert "inter-frame" in procs.log("replay").lower() or "p99" in procs.log("replay")
