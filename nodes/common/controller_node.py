@@ -15,6 +15,7 @@ from rclpy.node import Node
 
 from nodes.common.convert import ns_to_stamp, stamp_to_ns
 from nodes.common.lockstep import PeerSync
+from nodes.common.realtime import RealtimeRequest, apply_realtime
 from nodes.common.node_params import NodeParamError
 from nodes.plant.node import COMMAND_QOS
 
@@ -29,6 +30,9 @@ class ControllerNode(Node):
         if not 0.05 <= peer_timeout_s <= 600:
             raise NodeParamError("peer_timeout_s", peer_timeout_s, "0.05..600")
         self.clock_mode = clock_mode
+        if clock_mode == "realtime":   # below the plant's priority: the plant keeps time
+            for note in apply_realtime(RealtimeRequest(fifo_priority=40, lock_memory=True, freeze_gc=False)):
+                self.get_logger().info(f"real-time: {note}")
         self.sync = PeerSync(tuple(peers), peer_timeout_s)
         self.latest_peer: dict[str, Any] = {name: None for name in peers}
         self.command_pub = self.create_publisher(command[1], command[0], COMMAND_QOS)

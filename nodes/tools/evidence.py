@@ -29,7 +29,7 @@ SUITES: dict[str, dict[str, str]] = {
     },
     "bench": {
         "plant": "nodes.plant.bench",
-        "can": "can_bridge.bench",
+        "can": "nodes.bench.can_bench",
         "graph": "nodes.bench.graph_bench",
     },
 }

@@ -1,0 +1,111 @@
+"""bench.sh graph: the whole graph (plant, clutch, shift, driver, monitor, CAN bridge on the
+embedded bus) in real-time mode, as in HIL use.
+
+Figures (issue 8): plant physics-step and 100 Hz publish period jitter (p50/p99/max), skipped
+cycles (overruns) and deadline misses over the run; closed-loop latency, from a plant state's
+publication through the clutch and shift nodes to the physics step that applies their command
+(p50/p99/max over every event); the graph's lockstep speed (simulated s per wall s) as a
+reference. Histograms as PNG.
+"""
+from __future__ import annotations
+
+import json
+import os
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+from nodes.bench.durations import seconds
+from nodes.common.realtime import percentile
+from nodes.common.results import Metric, check, report
+
+ROOT = Path(__file__).resolve().parents[2]
+
+
+def _scenario(path: Path, duration_s: float) -> Path:
+    """The default drive's shape stretched or cut to ``duration_s`` of wall (= sim) time."""
+    path.write_text(
+        "name: bench_realtime\n"
+        f"duration_s: {duration_s}\n"
+        "channels:\n"
+        "  accelerator_pedal: [[0, 0], [2, 0], [3, 0.6], [25, 0.6], [26, 0.2], [40, 0.2], [41, 0]]\n"
+        "  brake_pedal: [[0, 0.3], [1.8, 0.3], [2, 0], [50, 0], [51, 0.35]]\n"
+        "  target_speed_km_h: [[0, null], [26, null], [26.5, 70], [45, 70], [45.01, null]]\n", encoding="utf-8")
+    return path
+
+
+def _run_graph(out_dir: Path, scenario: Path, clock_mode: str, extra: list[str]) -> tuple[float, Path]:
+    run_dir = out_dir / f"run_{clock_mode}"
+    env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get("OCTAVIA_BENCH_DOMAIN", str(150 + os.getpid() % 50)))
+    started = time.monotonic()
+    result = subprocess.run([sys.executable, "-m", "nodes.launch.run_hil", "--scenario", str(scenario),
+                             "--clock-mode", clock_mode, "--run-dir", str(run_dir), "--no-plots", *extra],
+                            cwd=ROOT, env=env, capture_output=True, text=True, timeout=3600)
+    wall_s = time.monotonic() - started
+    (out_dir / f"run_hil_{clock_mode}.log").write_text(result.stdout + result.stderr, encoding="utf-8")
+    if result.returncode != 0:
+        raise RuntimeError(f"run_hil ({clock_mode}) failed with {result.returncode}; see {out_dir}/run_hil_{clock_mode}.log")
+    return wall_s, run_dir
+
+
+def _histograms(out_dir: Path, timing: dict) -> Path:
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4))
+    intervals_ms = [x * 1e3 for x in timing["publish_intervals_s"]]
+    axes[0].hist(intervals_ms, bins=100, log=True)
+    axes[0].set_title("100 Hz publish period")
+    axes[0].set_xlabel("period [ms]")
+    lateness_ms = [x * 1e3 for x in timing["step_lateness_s"]]
+    axes[1].hist(lateness_ms, bins=100, log=True)
+    axes[1].set_title("1 kHz physics step lateness")
+    axes[1].set_xlabel("start - deadline [ms]")
+    for source, values in timing["latency_ms"].items():
+        axes[2].hist(values, bins=100, log=True, alpha=0.6, label=source)
+    axes[2].set_title("state -> controller -> command applied")
+    axes[2].set_xlabel("latency [ms]")
+    axes[2].legend()
+    for ax in axes:
+        ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    path = out_dir / "graph_timing_histograms.png"
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path
+
+
+def run(out_dir: Path) -> list[Metric]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    duration_s = seconds(60.0, 12.0)
+    scenario = _scenario(out_dir / "bench_scenario.yaml", duration_s)
+    stats_file = out_dir / "plant_timing.json"
+    _run_graph(out_dir, scenario, "realtime", ["--set", f"plant.timing_stats_file={stats_file}"])
+    timing = json.loads(stats_file.read_text())
+    s = "graph"
+    metrics = [
+        report(s, "realtime_run_duration", duration_s, "s"),
+        check(s, "publish_100hz_jitter_p99", timing["publish_period_jitter_p99_ms"], "ms", le=1.0),
+        report(s, "publish_100hz_jitter_p50", timing["publish_period_jitter_p50_ms"], "ms"),
+        report(s, "publish_100hz_jitter_max", timing["publish_period_jitter_max_ms"], "ms"),
+        check(s, "physics_skipped_cycles", timing["skipped_cycles"], "cycles", le=0),
+        report(s, "physics_step_deadline_misses", timing["step_deadline_misses"], "cycles"),
+        report(s, "physics_step_lateness_p99", timing["step_lateness_p99_ms"], "ms"),
+        report(s, "physics_step_lateness_max", timing["step_lateness_max_ms"], "ms"),
+    ]
+    for source in ("clutch", "shift"):
+        values = timing["latency_ms"][source]
+        metrics += [
+            check(s, f"loop_latency_{source}_events", len(values), "events", ge=1000),
+            report(s, f"loop_latency_{source}_p50", percentile(values, 50), "ms"),
+            check(s, f"loop_latency_{source}_p99", percentile(values, 99), "ms", le=5.0),
+            report(s, f"loop_latency_{source}_max", max(values, default=float("nan")), "ms"),
+        ]
+    _histograms(out_dir, timing)
+    # Reference: how fast the same graph steps in lockstep (sim s per wall s, start-up included).
+    wall_s, _ = _run_graph(out_dir, _scenario(out_dir / "bench_lockstep.yaml", seconds(30.0, 8.0)), "lockstep", [])
+    metrics.append(report(s, "lockstep_speed_incl_startup", seconds(30.0, 8.0) / wall_s, "sim s / wall s"))
+    return metrics
