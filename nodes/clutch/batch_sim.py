@@ -16,7 +16,7 @@ from nodes.clutch.drive_away import DriveAwayLaw, DriveAwayMeasurements
 from nodes.clutch.metrics import Traces
 from nodes.clutch.naive import ConstantRateEngagement
 from nodes.clutch.params import ClutchParams
-from nodes.clutch.regulation import RegulationTable
+from nodes.clutch.regulation import RegulationLookup
 
 FloatArray = NDArray[np.float64]
 
@@ -59,10 +59,9 @@ class _Controller(Protocol):
     def __call__(self, now_s: float, state: dict[str, FloatArray], pedal: FloatArray) -> FloatArray: ...
 
 
-def regulated(params: ClutchParams, table: RegulationTable | None, n: int,
-              fixed_regulation: dict[str, FloatArray] | None = None) -> tuple[_Controller, DriveAwayLaw]:
+def regulated(params: ClutchParams, table: RegulationLookup, n: int) -> tuple[_Controller, DriveAwayLaw]:
     """The drive-away law as a batch controller (also returns the law, for its start times)."""
-    law = DriveAwayLaw(params, table, n, fixed_regulation=fixed_regulation)
+    law = DriveAwayLaw(params, table, n)
 
     def control(now_s: float, state: dict[str, FloatArray], pedal: FloatArray) -> FloatArray:
         m = DriveAwayMeasurements(pedal, state["engine_speed_rad_s"], state["engine_torque_nm"],

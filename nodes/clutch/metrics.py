@@ -27,9 +27,12 @@ FloatArray = NDArray[np.float64]
 
 @dataclass(frozen=True)
 class CostWeights:
+    """Weights of the cost terms; jerk counts double (comfort, seed 001's concern at pull-away),
+    slip energy a quarter per 10 kJ (a full-load pull-away costs ~5-20 kJ)."""
+
     oscillation: float = 1.0
-    jerk: float = 1.0
-    slip_energy: float = 0.5
+    jerk: float = 2.0
+    slip_energy: float = 0.25
     engagement_time: float = 0.3
 
     def as_dict(self) -> dict[str, float]:

@@ -25,7 +25,8 @@ from nodes.clutch.batch_sim import PlantFactory, Scenario, default_plant_factory
 from nodes.clutch.errors import ClutchOptimisationError
 from nodes.clutch.metrics import CostWeights, EngagementFigures, cost, figures
 from nodes.clutch.params import ClutchParams, load_params
-from nodes.clutch.regulation import DEFAULT_TABLE_PATH, PARAM_BOUNDS, PARAM_NAMES, RegulationParams, RegulationTable
+from nodes.clutch.regulation import (DEFAULT_TABLE_PATH, PARAM_BOUNDS, PARAM_NAMES, CandidateTables, RegulationParams,
+                                     RegulationTable)
 
 FloatArray = NDArray[np.float64]
 
@@ -45,12 +46,21 @@ class OptimiserSettings:
 
 
 def evaluate(params: ClutchParams, candidates: FloatArray, pedal_level: float, pedal_rate_per_s: float,
-             plant_factory: PlantFactory, settings: OptimiserSettings) -> tuple[FloatArray, EngagementFigures]:
-    """Cost of each candidate (rows = candidates, columns = ``PARAM_NAMES``) in one batch run."""
+             plant_factory: PlantFactory, settings: OptimiserSettings,
+             table: RegulationTable | None = None) -> tuple[FloatArray, EngagementFigures]:
+    """Cost of each candidate (rows = candidates, columns = ``PARAM_NAMES``) in one batch run.
+
+    Each candidate fills the cell of ``table`` at (pedal_rate_per_s, pedal_level) (both must be
+    grid values); the rest of the table is used as the controller would use it during the pedal
+    ramp. Without a table, a single-cell table at this operating point is used.
+    """
     x = np.atleast_2d(np.asarray(candidates, dtype=float))
     n = x.shape[0]
-    fixed = {name: x[:, i] for i, name in enumerate(PARAM_NAMES)}
-    control, law = regulated(params, None, n, fixed_regulation=fixed)
+    if table is None:
+        table = RegulationTable.uniform(RegulationParams.from_array(x[0]), (pedal_level,), (pedal_rate_per_s,))
+    ri = _grid_index(table.pedal_rate_per_s, pedal_rate_per_s, "pedal_rate_per_s")
+    li = _grid_index(table.pedal_level, pedal_level, "pedal_level")
+    control, law = regulated(params, CandidateTables(table, ri, li, x), n)
     scenario = Scenario(np.full(n, pedal_level), np.full(n, pedal_rate_per_s), settings.duration_s(params))
     traces = simulate(params, control, scenario, plant_factory(n))
     fig = figures(traces, law.start_time_s, settings.window_s, params.control.anti_stall_speed_rad_s)
@@ -59,12 +69,13 @@ def evaluate(params: ClutchParams, candidates: FloatArray, pedal_level: float, p
 
 def optimise_cell(params: ClutchParams, pedal_level: float, pedal_rate_per_s: float,
                   plant_factory: PlantFactory, settings: OptimiserSettings,
-                  x0: FloatArray | None = None, progress: tqdm | None = None) -> tuple[RegulationParams, float]:
-    """Best regulation parameters for one operating point, and their cost."""
+                  x0: FloatArray | None = None, progress: tqdm | None = None,
+                  table: RegulationTable | None = None) -> tuple[RegulationParams, float]:
+    """Best regulation parameters for one operating point (cell of ``table``), and their cost."""
     bounds = [PARAM_BOUNDS[name] for name in PARAM_NAMES]
 
     def objective(x: FloatArray) -> FloatArray:     # x: (parameters, population), scipy's layout
-        return evaluate(params, x.T, pedal_level, pedal_rate_per_s, plant_factory, settings)[0]
+        return evaluate(params, x.T, pedal_level, pedal_rate_per_s, plant_factory, settings, table)[0]
 
     def tick(*_: object, **__: object) -> None:
         if progress is not None:
@@ -80,7 +91,12 @@ def optimise_cell(params: ClutchParams, pedal_level: float, pedal_rate_per_s: fl
 
 def optimise_table(params: ClutchParams, plant_factory: PlantFactory,
                    settings: OptimiserSettings = OptimiserSettings(), show_progress: bool = True) -> RegulationTable:
-    """Optimise every cell; returns the table (with the run documented in ``meta``)."""
+    """Optimise every cell; returns the table (with the run documented in ``meta``).
+
+    Cells are optimised in increasing pedal rate, then increasing pedal level: a drive-away to
+    level L passes through every lower level while the pedal ramps, so each cell is tuned with
+    the (already final) lower cells acting exactly as they will in the controller.
+    """
     levels, rates = settings.pedal_levels, settings.pedal_rates_per_s
     start = RegulationParams(target_speed_rad_s=120.0, speed_rise_time_s=0.3, torque_rise_time_s=0.5,
                              lock_slip_rad_s=20.0, lock_time_constant_s=0.2)
@@ -92,10 +108,10 @@ def optimise_table(params: ClutchParams, plant_factory: PlantFactory,
             x0 = None
             for li, level in enumerate(levels):
                 bar.set_postfix(pedal=level, rate=rate)
-                best, best_cost = optimise_cell(params, level, rate, plant_factory, settings, x0, bar)
+                best, best_cost = optimise_cell(params, level, rate, plant_factory, settings, x0, bar, table)
                 x0 = best.as_array()
                 table = table.with_cell(ri, li, best)
-                _, fig = evaluate(params, x0, level, rate, plant_factory, settings)
+                _, fig = evaluate(params, x0, level, rate, plant_factory, settings, table)
                 cells.append({"pedal_level": level, "pedal_rate_per_s": rate, "cost": round(best_cost, 4),
                               "engagement_time_s": _round(fig.engagement_time_s[0]),
                               "oscillation_p2p_nm": _round(fig.oscillation_p2p_nm[0]),
@@ -112,6 +128,13 @@ def optimise_table(params: ClutchParams, plant_factory: PlantFactory,
         "cells": cells,
     }
     return RegulationTable(table.pedal_level, table.pedal_rate_per_s, table.values, meta)
+
+
+def _grid_index(axis: tuple[float, ...], value: float, name: str) -> int:
+    matches = [i for i, v in enumerate(axis) if abs(v - value) < 1e-9]
+    if not matches:
+        raise ClutchOptimisationError(f"{name} = {value} is not a grid value of the table {axis}")
+    return matches[0]
 
 
 def _round(x: float) -> float | None:

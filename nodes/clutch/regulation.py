@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any
+from typing import Any, Protocol
 
 import numpy as np
 import yaml
@@ -142,6 +142,44 @@ class RegulationTable:
             return cls(levels, rates, values, dict(raw.get("meta") or {}))
         except ClutchConfigError as exc:
             raise ClutchConfigError(f"{path}: {exc}") from exc
+
+
+class RegulationLookup(Protocol):
+    """What the drive-away law needs: per-element parameters at (pedal level, pedal rate)."""
+
+    def lookup(self, pedal_level: ArrayLike, pedal_rate_per_s: ArrayLike) -> dict[str, NDArray[np.float64]]: ...
+
+
+class CandidateTables:
+    """One table per batch element: ``base`` with cell (rate_index, level_index) replaced by that
+    element's candidate, so an optimiser candidate is run exactly as the controller will use it
+    (the table is looked up at the instantaneous pedal, i.e. lower cells act during the ramp)."""
+
+    def __init__(self, base: RegulationTable, rate_index: int, level_index: int,
+                 candidates: NDArray[np.float64]) -> None:
+        x = np.atleast_2d(np.asarray(candidates, dtype=float))
+        self.n = x.shape[0]
+        self.base = base
+        self._values = {}
+        for i, name in enumerate(PARAM_NAMES):
+            arr = np.repeat(base.values[name][None], self.n, axis=0)
+            arr[:, rate_index, level_index] = x[:, i]
+            self._values[name] = arr
+
+    def lookup(self, pedal_level: ArrayLike, pedal_rate_per_s: ArrayLike) -> dict[str, NDArray[np.float64]]:
+        level = np.broadcast_to(np.asarray(pedal_level, dtype=float), (self.n,))
+        rate = np.broadcast_to(np.asarray(pedal_rate_per_s, dtype=float), (self.n,))
+        li, lw = _bracket(np.asarray(self.base.pedal_level), level)
+        ri, rw = _bracket(np.asarray(self.base.pedal_rate_per_s), rate)
+        k = np.arange(self.n)
+        out: dict[str, NDArray[np.float64]] = {}
+        for name, a in self._values.items():
+            r1 = np.minimum(ri + 1, a.shape[1] - 1)
+            l1 = np.minimum(li + 1, a.shape[2] - 1)
+            low = a[k, ri, li] * (1 - lw) + a[k, ri, l1] * lw
+            high = a[k, r1, li] * (1 - lw) + a[k, r1, l1] * lw
+            out[name] = low * (1 - rw) + high * rw
+        return out
 
 
 def _bracket(axis: NDArray[np.float64], x: NDArray[np.float64]) -> tuple[NDArray[np.intp], NDArray[np.float64]]:

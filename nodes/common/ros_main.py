@@ -5,11 +5,23 @@ traceback + 1 for anything unexpected while the graph is still running.
 """
 from __future__ import annotations
 
+import os
 import sys
 from typing import Any, Callable
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
+
+
+def make_executor() -> Any:
+    """The classic SingleThreadedExecutor; OCTAVIA_EXECUTOR=events tries rclpy's experimental
+    EventsExecutor (far less overhead per callback, but seen here not to react to SIGINT, so it is
+    not the default)."""
+    if os.environ.get("OCTAVIA_EXECUTOR", "single") != "events":
+        from rclpy.executors import SingleThreadedExecutor
+        return SingleThreadedExecutor()
+    from rclpy.experimental import EventsExecutor
+    return EventsExecutor()
 
 
 class NodeFinished(Exception):
@@ -23,7 +35,7 @@ def run_node(name: str, factory: Callable[[], Any], config_errors: tuple[type[Ba
     code = 0
     try:
         node = factory()
-        rclpy.spin(node)
+        rclpy.spin(node, executor=make_executor())
     except NodeFinished as done:
         if node is not None and str(done):
             node.get_logger().info(str(done))

@@ -35,7 +35,8 @@ clutch:
     speed_loop_time_constant_s: 0.12  # slip control: engine-speed error decays with this
     speed_integral_time_s: 0.4        # integral action: absorbs touch-point / friction belief errors
     speed_integral_limit_nm: 80.0     # anti-windup bound of the integral torque
-    torque_fall_rate_factor: 3.0      # commanded M_K may fall this many times faster than it rises
+    torque_fall_rate_factor: 1.5      # commanded M_K may fall this many times faster than it rises
+                                      # (1.5: the lock-up hand-over of the engine inertia torque stays gentle)
     min_torque_ref_nm: 20.0     # floor of the engine torque that scales the rise rate
     anti_stall_speed_rad_s: 62.8      # 600 rpm: open whatever shift says
     anti_stall_recover_speed_rad_s: 83.8  # 800 rpm: resume normal logic

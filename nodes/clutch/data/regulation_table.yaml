@@ -6,8 +6,8 @@ regulation_table:
       100*stall + 100*not_locked + 20*max(0, t - t_max)/1s (see nodes/clutch/metrics.py)
     weights:
       oscillation_per_100nm: 1.0
-      jerk_per_10m_s3: 1.0
-      slip_energy_per_10kj: 0.5
+      jerk_per_10m_s3: 2.0
+      slip_energy_per_10kj: 0.25
       engagement_time_per_s: 0.3
       stall_penalty: 100.0
       not_locked_penalty: 100.0
@@ -39,243 +39,243 @@ regulation_table:
     cells:
     - pedal_level: 0.1
       pedal_rate_per_s: 0.5
-      cost: 2.1066
-      engagement_time_s: 2.06
-      oscillation_p2p_nm: 68.9284
-      peak_jerk_m_s3: 5.7285
-      slip_energy_j: 4529.6993
-      stalled: false
-    - pedal_level: 0.2
-      pedal_rate_per_s: 0.5
-      cost: 2.1947
-      engagement_time_s: 2.03
-      oscillation_p2p_nm: 83.3994
-      peak_jerk_m_s3: 5.3526
-      slip_energy_j: 4327.9076
-      stalled: false
-    - pedal_level: 0.3
-      pedal_rate_per_s: 0.5
-      cost: 2.3529
-      engagement_time_s: 2.28
-      oscillation_p2p_nm: 92.5123
-      peak_jerk_m_s3: 5.049
-      slip_energy_j: 4776.6711
-      stalled: false
-    - pedal_level: 0.4
-      pedal_rate_per_s: 0.5
-      cost: 1.9707
-      engagement_time_s: 2.13
-      oscillation_p2p_nm: 67.023
-      peak_jerk_m_s3: 4.2192
-      slip_energy_j: 4791.0032
-      stalled: false
-    - pedal_level: 0.5
-      pedal_rate_per_s: 0.5
-      cost: 1.4939
-      engagement_time_s: 2.23
-      oscillation_p2p_nm: 22.7323
-      peak_jerk_m_s3: 3.6901
-      slip_energy_j: 4571.029
-      stalled: false
-    - pedal_level: 0.6
-      pedal_rate_per_s: 0.5
-      cost: 1.4835
-      engagement_time_s: 2.32
-      oscillation_p2p_nm: 22.2004
-      peak_jerk_m_s3: 3.2632
-      slip_energy_j: 4783.6829
-      stalled: false
-    - pedal_level: 0.7
-      pedal_rate_per_s: 0.5
-      cost: 1.4768
-      engagement_time_s: 2.33
-      oscillation_p2p_nm: 23.6321
-      peak_jerk_m_s3: 2.7712
-      slip_energy_j: 5288.1339
-      stalled: false
-    - pedal_level: 0.8
-      pedal_rate_per_s: 0.5
-      cost: 1.6886
-      engagement_time_s: 2.15
-      oscillation_p2p_nm: 38.8201
-      peak_jerk_m_s3: 3.9891
-      slip_energy_j: 5129.0724
-      stalled: false
-    - pedal_level: 0.9
-      pedal_rate_per_s: 0.5
-      cost: 1.6625
+      cost: 2.5532
       engagement_time_s: 2.12
-      oscillation_p2p_nm: 38.374
-      peak_jerk_m_s3: 3.6607
-      slip_energy_j: 5533.2324
+      oscillation_p2p_nm: 77.5948
+      peak_jerk_m_s3: 5.1519
+      slip_energy_j: 4434.5415
+      stalled: false
+    - pedal_level: 0.2
+      pedal_rate_per_s: 0.5
+      cost: 2.5731
+      engagement_time_s: 2.07
+      oscillation_p2p_nm: 80.9112
+      peak_jerk_m_s3: 5.175
+      slip_energy_j: 4318.9342
+      stalled: false
+    - pedal_level: 0.3
+      pedal_rate_per_s: 0.5
+      cost: 1.7608
+      engagement_time_s: 2.6
+      oscillation_p2p_nm: 13.9087
+      peak_jerk_m_s3: 3.5638
+      slip_energy_j: 5159.9366
+      stalled: false
+    - pedal_level: 0.4
+      pedal_rate_per_s: 0.5
+      cost: 1.7448
+      engagement_time_s: 2.5
+      oscillation_p2p_nm: 17.2424
+      peak_jerk_m_s3: 3.4641
+      slip_energy_j: 5181.8892
+      stalled: false
+    - pedal_level: 0.5
+      pedal_rate_per_s: 0.5
+      cost: 1.6688
+      engagement_time_s: 2.51
+      oscillation_p2p_nm: 15.233
+      peak_jerk_m_s3: 3.1967
+      slip_energy_j: 4963.3428
+      stalled: false
+    - pedal_level: 0.6
+      pedal_rate_per_s: 0.5
+      cost: 1.5459
+      engagement_time_s: 2.23
+      oscillation_p2p_nm: 11.3253
+      peak_jerk_m_s3: 3.1967
+      slip_energy_j: 4971.6458
+      stalled: false
+    - pedal_level: 0.7
+      pedal_rate_per_s: 0.5
+      cost: 1.8192
+      engagement_time_s: 2.42
+      oscillation_p2p_nm: 25.2455
+      peak_jerk_m_s3: 3.4295
+      slip_energy_j: 6193.7908
+      stalled: false
+    - pedal_level: 0.8
+      pedal_rate_per_s: 0.5
+      cost: 1.7581
+      engagement_time_s: 2.73
+      oscillation_p2p_nm: 7.4002
+      peak_jerk_m_s3: 3.1967
+      slip_energy_j: 9031.3276
+      stalled: false
+    - pedal_level: 0.9
+      pedal_rate_per_s: 0.5
+      cost: 2.15
+      engagement_time_s: 2.56
+      oscillation_p2p_nm: 15.2931
+      peak_jerk_m_s3: 5.0067
+      slip_energy_j: 9108.6454
       stalled: false
     - pedal_level: 1.0
       pedal_rate_per_s: 0.5
-      cost: 2.0033
-      engagement_time_s: 2.1
-      oscillation_p2p_nm: 57.3909
-      peak_jerk_m_s3: 5.2605
-      slip_energy_j: 5467.5326
-      stalled: false
-    - pedal_level: 0.1
-      pedal_rate_per_s: 2.0
-      cost: 2.0963
-      engagement_time_s: 2.04
-      oscillation_p2p_nm: 72.8996
-      peak_jerk_m_s3: 5.3812
-      slip_energy_j: 4344.7429
-      stalled: false
-    - pedal_level: 0.2
-      pedal_rate_per_s: 2.0
-      cost: 2.203
-      engagement_time_s: 2.16
-      oscillation_p2p_nm: 80.0374
-      peak_jerk_m_s3: 5.3578
-      slip_energy_j: 4375.9824
-      stalled: false
-    - pedal_level: 0.3
-      pedal_rate_per_s: 2.0
-      cost: 2.5344
-      engagement_time_s: 2.89
-      oscillation_p2p_nm: 63.8988
-      peak_jerk_m_s3: 5.1703
-      slip_energy_j: 10228.1021
-      stalled: false
-    - pedal_level: 0.4
-      pedal_rate_per_s: 2.0
-      cost: 2.4928
-      engagement_time_s: 1.98
-      oscillation_p2p_nm: 77.9433
-      peak_jerk_m_s3: 8.8953
-      slip_energy_j: 4597.2295
-      stalled: false
-    - pedal_level: 0.5
-      pedal_rate_per_s: 2.0
-      cost: 2.4191
-      engagement_time_s: 1.89
-      oscillation_p2p_nm: 28.929
-      peak_jerk_m_s3: 13.3112
-      slip_energy_j: 4633.2007
-      stalled: false
-    - pedal_level: 0.6
-      pedal_rate_per_s: 2.0
-      cost: 2.5165
-      engagement_time_s: 2.06
-      oscillation_p2p_nm: 36.3935
-      peak_jerk_m_s3: 12.1616
-      slip_energy_j: 6368.1343
-      stalled: false
-    - pedal_level: 0.7
-      pedal_rate_per_s: 2.0
-      cost: 2.3303
-      engagement_time_s: 1.63
-      oscillation_p2p_nm: 38.9732
-      peak_jerk_m_s3: 11.9193
-      slip_energy_j: 5191.9041
-      stalled: false
-    - pedal_level: 0.8
-      pedal_rate_per_s: 2.0
-      cost: 2.2316
-      engagement_time_s: 1.53
-      oscillation_p2p_nm: 29.5127
-      peak_jerk_m_s3: 12.1075
-      slip_energy_j: 5333.8327
-      stalled: false
-    - pedal_level: 0.9
-      pedal_rate_per_s: 2.0
-      cost: 2.2682
-      engagement_time_s: 1.35
-      oscillation_p2p_nm: 41.9374
-      peak_jerk_m_s3: 11.8631
-      slip_energy_j: 5149.9153
-      stalled: false
-    - pedal_level: 1.0
-      pedal_rate_per_s: 2.0
-      cost: 2.3796
-      engagement_time_s: 1.27
-      oscillation_p2p_nm: 50.0258
-      peak_jerk_m_s3: 12.3117
-      slip_energy_j: 5343.6106
-      stalled: false
-    - pedal_level: 0.1
-      pedal_rate_per_s: 8.0
-      cost: 2.0916
-      engagement_time_s: 2.04
-      oscillation_p2p_nm: 69.6659
-      peak_jerk_m_s3: 5.6415
-      slip_energy_j: 4375.424
-      stalled: false
-    - pedal_level: 0.2
-      pedal_rate_per_s: 8.0
-      cost: 2.2202
-      engagement_time_s: 2.23
-      oscillation_p2p_nm: 80.9115
-      peak_jerk_m_s3: 5.2144
-      slip_energy_j: 4413.6004
-      stalled: false
-    - pedal_level: 0.3
-      pedal_rate_per_s: 8.0
-      cost: 2.4494
-      engagement_time_s: 2.88
-      oscillation_p2p_nm: 50.0733
-      peak_jerk_m_s3: 5.0053
-      slip_energy_j: 11683.6377
-      stalled: false
-    - pedal_level: 0.4
-      pedal_rate_per_s: 8.0
-      cost: 2.6521
-      engagement_time_s: 2.79
-      oscillation_p2p_nm: 59.0955
-      peak_jerk_m_s3: 7.6231
-      slip_energy_j: 9237.0347
-      stalled: false
-    - pedal_level: 0.5
-      pedal_rate_per_s: 8.0
-      cost: 2.685
+      cost: 2.5332
       engagement_time_s: 2.48
-      oscillation_p2p_nm: 35.3654
-      peak_jerk_m_s3: 8.9085
-      slip_energy_j: 13930.142
+      oscillation_p2p_nm: 10.6621
+      peak_jerk_m_s3: 7.2809
+      slip_energy_j: 9056.6076
+      stalled: false
+    - pedal_level: 0.1
+      pedal_rate_per_s: 2.0
+      cost: 2.5332
+      engagement_time_s: 2.11
+      oscillation_p2p_nm: 76.6041
+      peak_jerk_m_s3: 5.1189
+      slip_energy_j: 4416.4338
+      stalled: false
+    - pedal_level: 0.2
+      pedal_rate_per_s: 2.0
+      cost: 2.6287
+      engagement_time_s: 2.26
+      oscillation_p2p_nm: 80.7068
+      peak_jerk_m_s3: 5.1622
+      slip_energy_j: 4446.2467
+      stalled: false
+    - pedal_level: 0.3
+      pedal_rate_per_s: 2.0
+      cost: 2.4378
+      engagement_time_s: 2.98
+      oscillation_p2p_nm: 56.9096
+      peak_jerk_m_s3: 3.547
+      slip_energy_j: 10612.3749
+      stalled: false
+    - pedal_level: 0.4
+      pedal_rate_per_s: 2.0
+      cost: 2.4818
+      engagement_time_s: 2.74
+      oscillation_p2p_nm: 21.679
+      peak_jerk_m_s3: 4.8283
+      slip_energy_j: 19092.2488
+      stalled: false
+    - pedal_level: 0.5
+      pedal_rate_per_s: 2.0
+      cost: 3.1716
+      engagement_time_s: 2.8
+      oscillation_p2p_nm: 48.5014
+      peak_jerk_m_s3: 5.2983
+      slip_energy_j: 31476.2945
+      stalled: false
+    - pedal_level: 0.6
+      pedal_rate_per_s: 2.0
+      cost: 3.4595
+      engagement_time_s: 2.67
+      oscillation_p2p_nm: 33.8326
+      peak_jerk_m_s3: 6.7318
+      slip_energy_j: 38952.9932
+      stalled: false
+    - pedal_level: 0.7
+      pedal_rate_per_s: 2.0
+      cost: 3.99
+      engagement_time_s: 2.98
+      oscillation_p2p_nm: 44.699
+      peak_jerk_m_s3: 5.9139
+      slip_energy_j: 58650.7985
+      stalled: false
+    - pedal_level: 0.8
+      pedal_rate_per_s: 2.0
+      cost: 4.4699
+      engagement_time_s: 2.94
+      oscillation_p2p_nm: 58.1323
+      peak_jerk_m_s3: 6.7806
+      slip_energy_j: 66017.6911
+      stalled: false
+    - pedal_level: 0.9
+      pedal_rate_per_s: 2.0
+      cost: 4.4915
+      engagement_time_s: 2.62
+      oscillation_p2p_nm: 38.4459
+      peak_jerk_m_s3: 8.3129
+      slip_energy_j: 66339.6228
+      stalled: false
+    - pedal_level: 1.0
+      pedal_rate_per_s: 2.0
+      cost: 4.6471
+      engagement_time_s: 2.91
+      oscillation_p2p_nm: 35.5496
+      peak_jerk_m_s3: 7.4905
+      slip_energy_j: 76819.5996
+      stalled: false
+    - pedal_level: 0.1
+      pedal_rate_per_s: 8.0
+      cost: 2.5475
+      engagement_time_s: 2.1
+      oscillation_p2p_nm: 76.1282
+      peak_jerk_m_s3: 5.2299
+      slip_energy_j: 4409.8702
+      stalled: false
+    - pedal_level: 0.2
+      pedal_rate_per_s: 8.0
+      cost: 2.6776
+      engagement_time_s: 2.39
+      oscillation_p2p_nm: 84.2864
+      peak_jerk_m_s3: 5.0226
+      slip_energy_j: 4527.3589
+      stalled: false
+    - pedal_level: 0.3
+      pedal_rate_per_s: 8.0
+      cost: 2.258
+      engagement_time_s: 3.0
+      oscillation_p2p_nm: 42.8852
+      peak_jerk_m_s3: 3.1316
+      slip_energy_j: 12112.6821
+      stalled: false
+    - pedal_level: 0.4
+      pedal_rate_per_s: 8.0
+      cost: 2.4552
+      engagement_time_s: 2.77
+      oscillation_p2p_nm: 14.5503
+      peak_jerk_m_s3: 4.8038
+      slip_energy_j: 20716.7056
+      stalled: false
+    - pedal_level: 0.5
+      pedal_rate_per_s: 8.0
+      cost: 2.9302
+      engagement_time_s: 2.8
+      oscillation_p2p_nm: 22.7564
+      peak_jerk_m_s3: 5.1395
+      slip_energy_j: 33390.8736
       stalled: false
     - pedal_level: 0.6
       pedal_rate_per_s: 8.0
-      cost: 3.2155
-      engagement_time_s: 2.0
-      oscillation_p2p_nm: 36.4422
-      peak_jerk_m_s3: 16.3609
-      slip_energy_j: 12299.4721
+      cost: 3.3102
+      engagement_time_s: 2.6
+      oscillation_p2p_nm: 20.755
+      peak_jerk_m_s3: 6.3984
+      slip_energy_j: 41718.3316
       stalled: false
     - pedal_level: 0.7
       pedal_rate_per_s: 8.0
-      cost: 3.4778
-      engagement_time_s: 1.85
-      oscillation_p2p_nm: 29.1581
-      peak_jerk_m_s3: 17.8178
-      slip_energy_j: 16989.423
+      cost: 4.0321
+      engagement_time_s: 2.88
+      oscillation_p2p_nm: 46.5588
+      peak_jerk_m_s3: 6.1224
+      slip_energy_j: 59119.5863
       stalled: false
     - pedal_level: 0.8
       pedal_rate_per_s: 8.0
-      cost: 3.943
-      engagement_time_s: 1.58
-      oscillation_p2p_nm: 40.0009
-      peak_jerk_m_s3: 23.4722
-      slip_energy_j: 14436.5129
+      cost: 4.2142
+      engagement_time_s: 3.0
+      oscillation_p2p_nm: 28.3301
+      peak_jerk_m_s3: 6.542
+      slip_energy_j: 68900.8467
       stalled: false
     - pedal_level: 0.9
       pedal_rate_per_s: 8.0
-      cost: 4.3688
-      engagement_time_s: 1.4
-      oscillation_p2p_nm: 61.3312
-      peak_jerk_m_s3: 24.152
-      slip_energy_j: 18405.1852
+      cost: 4.5014
+      engagement_time_s: 2.52
+      oscillation_p2p_nm: 43.2
+      peak_jerk_m_s3: 8.0329
+      slip_energy_j: 68273.8361
       stalled: false
     - pedal_level: 1.0
       pedal_rate_per_s: 8.0
-      cost: 6.6684
-      engagement_time_s: 2.82
-      oscillation_p2p_nm: 35.641
-      peak_jerk_m_s3: 15.6336
-      slip_energy_j: 78052.8188
+      cost: 4.6512
+      engagement_time_s: 2.78
+      oscillation_p2p_nm: 35.5632
+      peak_jerk_m_s3: 7.5964
+      slip_energy_j: 77690.8409
       stalled: false
   pedal_level:
   - 0.1
@@ -293,157 +293,157 @@ regulation_table:
   - 2.0
   - 8.0
   target_speed_rad_s:
-  - - 88.622851
-    - 85.081977
-    - 90.411439
-    - 91.240031
-    - 85.995725
-    - 90.690051
-    - 96.279036
-    - 94.808644
-    - 99.899571
-    - 100.052937
-  - - 85.595266
-    - 85.761024
-    - 93.184976
-    - 86.243413
-    - 85.575744
-    - 113.581929
-    - 99.568724
-    - 99.568724
-    - 98.782163
-    - 104.969812
-  - - 86.30761
-    - 85.158962
-    - 115.581839
-    - 129.974941
-    - 161.378988
-    - 152.711007
-    - 193.277338
-    - 201.222227
-    - 208.436303
-    - 257.688421
+  - - 86.66586
+    - 85.046869
+    - 97.27288
+    - 98.645641
+    - 89.523017
+    - 88.04094
+    - 139.4048
+    - 231.039866
+    - 234.831233
+    - 231.032693
+  - - 87.024277
+    - 85.305498
+    - 131.153226
+    - 176.195147
+    - 197.014006
+    - 247.771877
+    - 126.411816
+    - 200.640803
+    - 170.595685
+    - 131.59646
+  - - 257.698202
+    - 85.380643
+    - 182.66968
+    - 182.003369
+    - 217.074785
+    - 211.679898
+    - 188.640502
+    - 159.13616
+    - 103.634373
+    - 117.635577
   speed_rise_time_s:
-  - - 0.13788
-    - 0.574861
-    - 0.150783
-    - 0.082481
-    - 1.073933
-    - 0.403564
-    - 0.35272
-    - 0.790515
-    - 0.552969
-    - 0.843548
-  - - 0.506064
-    - 0.370277
-    - 1.373029
-    - 0.523513
-    - 0.679323
-    - 0.910979
-    - 1.421325
-    - 0.219616
-    - 0.361775
-    - 0.741445
-  - - 0.423891
-    - 0.440603
-    - 0.852587
-    - 0.457319
-    - 0.319566
-    - 0.284236
-    - 0.386798
-    - 0.78514
-    - 0.41602
-    - 0.791294
+  - - 0.526333
+    - 0.546057
+    - 1.341628
+    - 1.3367
+    - 0.505867
+    - 0.69618
+    - 1.297924
+    - 1.231618
+    - 1.075452
+    - 0.880267
+  - - 0.322411
+    - 0.583799
+    - 0.722145
+    - 0.825237
+    - 0.700179
+    - 1.362232
+    - 1.494396
+    - 1.161178
+    - 0.747724
+    - 1.406425
+  - - 0.291332
+    - 0.175418
+    - 0.31601
+    - 0.954245
+    - 1.310445
+    - 0.549857
+    - 0.26884
+    - 0.649297
+    - 0.374311
+    - 0.791833
   torque_rise_time_s:
-  - - 0.202546
-    - 0.070393
-    - 0.30447
-    - 0.22748
-    - 0.279462
-    - 0.221187
-    - 0.171689
-    - 0.319515
-    - 0.2107
-    - 0.132566
-  - - 0.144064
-    - 0.183758
-    - 0.959763
-    - 0.161448
-    - 0.137857
-    - 0.056324
-    - 0.06741
-    - 0.06741
-    - 0.068497
-    - 0.051611
-  - - 0.150644
-    - 0.219036
-    - 0.984561
-    - 0.273364
-    - 0.29659
-    - 0.229952
-    - 0.186968
-    - 0.190385
-    - 0.217367
-    - 1.296596
+  - - 0.128852
+    - 0.147414
+    - 0.82875
+    - 0.723058
+    - 2.419986
+    - 1.788126
+    - 0.975736
+    - 1.005003
+    - 0.737954
+    - 0.157002
+  - - 0.064827
+    - 0.254617
+    - 0.99323
+    - 1.008672
+    - 1.149448
+    - 1.092655
+    - 1.363091
+    - 1.342767
+    - 1.151281
+    - 1.293989
+  - - 1.662283
+    - 0.55376
+    - 1.005833
+    - 1.045601
+    - 1.190153
+    - 1.147691
+    - 1.305027
+    - 1.379875
+    - 1.182261
+    - 1.271334
   lock_slip_rad_s:
-  - - 89.583843
-    - 66.458454
-    - 86.755715
-    - 10.55345
-    - 6.097456
-    - 19.318837
-    - 47.338409
-    - 37.644475
-    - 72.351439
-    - 50.733612
-  - - 29.725479
-    - 30.027522
-    - 6.18054
-    - 79.095231
-    - 5.589595
-    - 8.933104
-    - 5.914686
-    - 67.508688
-    - 82.793626
-    - 62.36245
-  - - 63.238635
-    - 88.754941
-    - 10.558468
-    - 41.404354
-    - 6.373374
-    - 17.663421
-    - 16.671462
-    - 19.055041
-    - 14.407296
-    - 56.601476
+  - - 39.972932
+    - 50.810467
+    - 69.381253
+    - 88.451715
+    - 28.913327
+    - 27.321838
+    - 14.022179
+    - 22.695546
+    - 25.421798
+    - 26.994036
+  - - 25.881216
+    - 89.410246
+    - 53.091416
+    - 21.475903
+    - 7.392212
+    - 55.896538
+    - 99.975891
+    - 97.046679
+    - 99.691354
+    - 94.093082
+  - - 68.1071
+    - 32.856188
+    - 63.655351
+    - 5.408671
+    - 11.990488
+    - 36.703353
+    - 97.863205
+    - 96.99751
+    - 99.458863
+    - 94.684979
   lock_time_constant_s:
-  - - 0.217868
-    - 0.460187
-    - 0.354006
-    - 0.208969
-    - 0.272132
-    - 0.286021
-    - 0.317596
-    - 0.279878
-    - 0.300833
-    - 0.27244
-  - - 0.573512
-    - 0.170446
-    - 0.47304
-    - 0.636378
-    - 0.290624
-    - 0.264804
-    - 0.649956
-    - 0.302152
-    - 0.305107
-    - 0.280215
-  - - 0.554418
-    - 0.281876
-    - 0.54386
-    - 0.244292
-    - 0.455672
-    - 0.257499
-    - 0.232368
-    - 0.239106
-    - 0.372651
-    - 0.234092
+  - - 0.243602
+    - 0.198461
+    - 0.793775
+    - 0.298952
+    - 0.851367
+    - 0.42107
+    - 0.334533
+    - 0.35295
+    - 0.311392
+    - 0.325436
+  - - 0.261663
+    - 0.201616
+    - 0.797993
+    - 0.275816
+    - 0.724327
+    - 0.246532
+    - 0.736683
+    - 0.482341
+    - 0.213319
+    - 0.223964
+  - - 0.859768
+    - 0.598571
+    - 0.520855
+    - 0.231064
+    - 0.080631
+    - 0.226184
+    - 0.086015
+    - 0.200833
+    - 0.212185
+    - 0.237033

@@ -1,0 +1,120 @@
+"""candump -L records the bridge's emulated ECU/ABS stream on vcan0; our DBC decodes it back to the
+plant state the test fed in, at the DBC cycle times (kernel timestamps)."""
+from __future__ import annotations
+
+import math
+import os
+import signal
+import statistics
+import subprocess
+from pathlib import Path
+
+import pytest
+
+from tests.vcan.candump_log import read_log
+
+pytestmark = [pytest.mark.vcan, pytest.mark.graph]
+
+RECORD_S = 4.0
+# Natively the median cycle time must be within 20 % of the DBC's. Under QEMU TCG (with_vcan.sh's VM,
+# WITH_VCAN=vm) one emulated core sends only ~370 of the 740 frames/s (measured): there the bridge
+# must keep the DBC's rate order and stay within 0.8x..2.5x of each cycle time.
+IN_VM = os.environ.get("WITH_VCAN") == "vm"
+CYCLE_BOUNDS = (0.8, 2.5) if IN_VM else (0.8, 1.2)
+
+
+def _motor_1_span_s(log: Path) -> float:
+    """Seconds of Motor_1 in the log so far, cheaply (the log grows by ~700 lines/s)."""
+    lines = [line for line in log.read_bytes().split(b"\n") if b" 280#" in line]
+    if len(lines) < 20:
+        return 0.0
+    return float(lines[-1][1:lines[-1].index(b")")]) - float(lines[0][1:lines[0].index(b")")])
+
+
+def _expected() -> dict[str, dict[str, float]]:
+    from tests.vcan.bridge import ENGINE_RPM, WHEEL_KM_H
+
+    speed_km_h = 5.5 * 3.6
+    return {
+        "Motor_1": {"Engine_Speed": ENGINE_RPM, "Accelerator_Pedal": 35.0, "Idle_Switch": 0, "Kickdown_Switch": 0},
+        "Motor_2": {"Coolant_Temperature": 88.5},
+        "Motor_3": {"Raw_Pedal": 35.0},
+        "Bremse_1": {"Vehicle_Speed": speed_km_h},
+        "Bremse_2": {"Lateral_Acceleration": 0.9 / 9.80665},
+        "Bremse_3": {"Wheel_Speed_FL": WHEEL_KM_H["fl"], "Wheel_Speed_FR": WHEEL_KM_H["fr"],
+                     "Wheel_Speed_RL": WHEEL_KM_H["rl"], "Wheel_Speed_RR": WHEEL_KM_H["rr"]},
+        "Bremse_5": {"Yaw_Rate": 4.5, "Yaw_Rate_Sign": 0},
+        "Lenkwinkel_1": {"Steering_Angle": 30.0, "Steering_Angle_Sign": 1, "Steering_Rate": 0.0},
+        "Kombi_1": {"Vehicle_Speed": speed_km_h},
+        "HIL_Gearbox_1": {"Gear_Engaged": 2, "Release_Travel": 0.0},
+    }
+
+
+def test_candump_log_of_the_bridge_matches_the_plant_state(procs, probe, can_utils, tmp_path: Path):
+    from diagnostic_msgs.msg import DiagnosticArray
+    from octavia_hil_interfaces.msg import PlantState
+
+    from can_bridge.dbc_codec import DbcCodec
+    from tests.vcan.bridge import plant_state_msg, start_bridge
+
+    codec = DbcCodec()
+    log = tmp_path / "bridge.log"
+    with log.open("wb") as out:
+        candump = subprocess.Popen([can_utils["candump"], "-L", "vcan0"], stdout=out, stderr=subprocess.PIPE,
+                                   start_new_session=True)
+    try:
+        diagnostics = probe.subscribe(DiagnosticArray, "/diagnostics")
+        state_pub = probe.publisher(PlantState, "/plant/state")
+        state = plant_state_msg()
+        probe.every(0.05, lambda: state_pub.publish(state))
+        probe.start()
+        start_bridge(procs, probe, diagnostics)
+
+        probe.wait_for(lambda: _motor_1_span_s(log) >= RECORD_S, 120, f"{RECORD_S} s of Motor_1 in the candump log")
+    finally:
+        os.kill(candump.pid, signal.SIGINT)
+        try:
+            candump.wait(timeout=20)
+        except subprocess.TimeoutExpired:
+            os.kill(candump.pid, signal.SIGKILL)
+            candump.wait()
+    frames = read_log(log)
+    expected = _expected()
+    by_name: dict[str, list] = {}
+    for frame in frames:
+        spec = codec.spec_for_id(frame.arbitration_id, frame.is_extended_id)
+        assert spec is not None, f"a frame the bridge must not send: {frame}"
+        decoded = codec.decode(frame.arbitration_id, frame.is_extended_id, frame.data)   # checksums verified here
+        by_name.setdefault(spec.name, []).append((frame.timestamp_s, decoded))
+    assert set(by_name) == set(expected), "every DBC message is broadcast"
+
+    report = {}
+    for name, entries in by_name.items():
+        spec = codec.spec(name)
+        for _, decoded in entries:    # every frame, not just one: the state was constant all along
+            for signal_name, value in expected[name].items():
+                half_step = codec.signal_resolution(name, signal_name) / 2 + 1e-9
+                assert math.isclose(decoded.values[signal_name], value, abs_tol=half_step), \
+                    f"{name}.{signal_name} = {decoded.values[signal_name]}, plant says {value}"
+        if spec.integrity.counter_signal is not None:
+            counters = [d.counter for _, d in entries]
+            steps = [(b - a) % 16 for a, b in zip(counters, counters[1:])]
+            # +1 per frame; in the VM the guest kernel drops frames when the emulated CPU stalls
+            # (gaps then show as larger steps), natively every step must be 1.
+            ones = steps.count(1) / len(steps)
+            assert 0 not in steps and (ones >= 0.5 if IN_VM else ones == 1.0), \
+                f"{name} alive counter steps {sorted(set(steps))}, {ones:.0%} are +1"
+        stamps = [t for t, _ in entries]
+        gaps = [b - a for a, b in zip(stamps, stamps[1:])]
+        assert len(gaps) >= 20, f"{name}: only {len(gaps) + 1} frames"
+        median = statistics.median(gaps)
+        report[name] = (median, spec.cycle_time_s)
+    print("median cycle ms (measured, DBC):", {n: (round(m * 1e3, 2), c * 1e3) for n, (m, c) in report.items()})
+    low, high = CYCLE_BOUNDS
+    for name, (median, cycle_s) in report.items():
+        assert low * cycle_s <= median <= high * cycle_s, \
+            f"{name}: median cycle {median * 1e3:.2f} ms, DBC {cycle_s * 1e3:.0f} ms (bounds {low}x..{high}x)"
+    for fast, (m_fast, c_fast) in report.items():
+        for slow, (m_slow, c_slow) in report.items():
+            if c_slow >= 2 * c_fast:
+                assert m_fast < m_slow, f"{fast} ({c_fast * 1e3:.0f} ms) not faster than {slow} ({c_slow * 1e3:.0f} ms)"

@@ -1,0 +1,70 @@
+"""A TP 2.0 tester reads KWP2000 measuring blocks from the bridge's ECU emulation over vcan0:
+in-process (can_bridge.tp20_tester) from the ABS, and the VCDS-style logger CLI from the engine ECU."""
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import can
+import pytest
+
+pytestmark = [pytest.mark.vcan, pytest.mark.graph]
+
+
+def test_measuring_blocks_over_vcan_match_the_plant_state(procs, probe, tmp_path: Path):
+    from diagnostic_msgs.msg import DiagnosticArray
+    from octavia_hil_interfaces.msg import PlantState
+
+    from can_bridge import measuring_blocks
+    from can_bridge.vcds_csv import read_vcds_csv
+    from can_bridge.vcds_logger import connect_with_retry, read_group
+    from tests.vcan.bridge import ENGINE_RPM, WHEEL_KM_H, latest, plant_state_msg, start_bridge
+
+    diagnostics = probe.subscribe(DiagnosticArray, "/diagnostics")
+    state_pub = probe.publisher(PlantState, "/plant/state")
+    state = plant_state_msg()
+    probe.every(0.05, lambda: state_pub.publish(state))
+    probe.start()
+    start_bridge(procs, probe, diagnostics)
+
+    # The plant state has reached the bridge once its broadcast carries it (measuring blocks use the same state).
+    with can.Bus(interface="socketcan", channel="vcan0") as bus:
+        from can_bridge.dbc_codec import DbcCodec
+        codec = DbcCodec()
+
+        def state_on_bus() -> bool:
+            message = bus.recv(0.05)
+            while message is not None:
+                if message.arbitration_id == 0x280 and not message.is_extended_id:
+                    return codec.decode(0x280, False, bytes(message.data)).values["Engine_Speed"] == ENGINE_RPM
+                message = bus.recv(0.0)
+            return False
+        probe.wait_for(state_on_bus, 60, "Motor_1 at the plant's engine speed")
+
+        client = connect_with_retry(bus, 0x03, 0x300, timeout_s=60.0)
+        try:
+            # Deadlines for QEMU TCG: the ECU side is a Python process several times slower there.
+            wheels = [measuring_blocks.decode(*entry) for entry in read_group(client, 1)]
+        finally:
+            client.close()
+    assert wheels == pytest.approx([WHEEL_KM_H[k] for k in ("fl", "fr", "rl", "rr")], abs=0.011)
+
+    csv_path = tmp_path / "engine.csv"
+    logger = subprocess.run([sys.executable, "-m", "can_bridge.vcds_logger", "-i", "socketcan", "-c", "vcan0",
+                             "--address", "01", "--groups", "1,2", "--duration", "3", "--connect-timeout", "60",
+                             "--output", str(csv_path)], env=procs.env, capture_output=True, text=True, timeout=300)
+    assert logger.returncode == 0, logger.stderr
+    rates = [json.loads(line) for line in logger.stdout.splitlines() if line.startswith("{")]
+    assert [(r["group"], r["samples"] >= 1) for r in rates] == [(1, True), (2, True)]
+    log = read_vcds_csv(csv_path.read_text(encoding="utf-8"))
+    assert log.groups == [1, 2] and log.part_number == "038906019HIL"
+    group1, group2 = log.samples
+    assert len(group1) == rates[0]["samples"] and len(group2) == rates[1]["samples"]
+    for _, (rpm, _injected, voltage, coolant) in group1:
+        assert (rpm, voltage, coolant) == pytest.approx((ENGINE_RPM, 1.45, 88.5), abs=1e-6)
+    for _, (rpm, pedal, switches, coolant) in group2:
+        assert (rpm, pedal, switches, coolant) == pytest.approx((ENGINE_RPM, 35.0, 0.0, 88.5), abs=1e-6)
+    counts = latest(diagnostics, "can_bridge: extra")
+    assert float(counts.get("diagnostic_frames_rx", "0")) > 0
