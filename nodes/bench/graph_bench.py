@@ -104,6 +104,11 @@ def run(out_dir: Path) -> list[Metric]:
             check(s, f"loop_latency_{source}_p99", percentile(values, 99), "ms", le=5.0),
             report(s, f"loop_latency_{source}_max", max(values, default=float("nan")), "ms"),
         ]
+    shift_receipt = timing["receipt_latency_ms"]["shift"]   # issue 4: plant state -> the gear command it causes
+    metrics += [report("shift", "state_to_gear_command_p50", percentile(shift_receipt, 50), "ms"),
+                check("shift", "state_to_gear_command_p99", percentile(shift_receipt, 99), "ms", le=2.0),
+                report("shift", "state_to_gear_command_max", max(shift_receipt, default=float("nan")), "ms"),
+                report("shift", "state_to_gear_command_events", len(shift_receipt), "events")]
     _histograms(out_dir, timing)
     # Reference: how fast the same graph steps in lockstep (sim s per wall s, start-up included).
     wall_s, _ = _run_graph(out_dir, _scenario(out_dir / "bench_lockstep.yaml", seconds(30.0, 8.0)), "lockstep", [])

@@ -123,6 +123,8 @@ class PlantNode(Node):
         self.inputs = PlantInputs(target_gear=self.cfg.initial_gear)
         self.guard = InputGuard()
         self.logged_rejections: set[tuple[str, str]] = set()
+        self.last_stamp_ns: dict[str, int] = {}
+        self.out_of_step = 0     # commands ignored because they answered an older step
         self.last_input_wall_s = {name: time.monotonic() for name in PARTICIPANT_TOPICS}
         self.stale_inputs: set[str] = set()
         self.overruns = 0
@@ -130,6 +132,7 @@ class PlantNode(Node):
         # measured from that state's publication to the physics step that applies the command.
         self.pending_latency: dict[str, int] = {}
         self.loop_latency_ms: dict[str, list[float]] = {"clutch": [], "shift": []}
+        self.receipt_latency_ms: dict[str, list[float]] = {"clutch": [], "shift": []}   # state -> command received
 
         self.state_pub = self.create_publisher(PlantStateMsg, "/plant/state", COMMAND_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
@@ -161,7 +164,23 @@ class PlantNode(Node):
             f"participants {list(self.cfg.lockstep_participants) if self.cfg.clock_mode == 'lockstep' else '-'}")
 
     # --- inputs ------------------------------------------------------------------------------
+    def _in_sequence(self, source: str, msg: object) -> bool:
+        """Only a command for the current step (lockstep) or a newer one (realtime) may change the
+        inputs: a repeated answer to a re-announced earlier state must not overwrite a newer one."""
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        if self.cfg.clock_mode == "lockstep":
+            if stamp_ns != self.gate.stamp_ns:
+                self.out_of_step += 1
+                return False
+        elif stamp_ns < self.last_stamp_ns.get(source, -1):
+            self.out_of_step += 1
+            return False
+        self.last_stamp_ns[source] = stamp_ns
+        return True
+
     def _accept(self, source: str, msg: object, names: tuple[str, ...]) -> bool:
+        if not self._in_sequence(source, msg):
+            return False
         problem = self.guard.check(msg, names)
         if problem:
             self.guard.rejected += 1
@@ -188,7 +207,7 @@ class PlantNode(Node):
     def _on_clutch(self, msg: ClutchCommand) -> None:
         if self._accept("clutch", msg, ("release_travel_setpoint_mm",)):
             self.inputs = replace(self.inputs, release_travel_setpoint_mm=float(msg.release_travel_setpoint_mm))
-            self.pending_latency["clutch"] = stamp_to_ns(msg.header.stamp)
+            self._note_receipt("clutch", msg)
         self._lockstep_offer("clutch", msg)
 
     def _on_gear(self, msg: GearCommand) -> None:
@@ -196,8 +215,16 @@ class PlantNode(Node):
             limit = float(msg.accelerator_pedal_limit) if msg.engine_intervention else 1.0
             self.inputs = replace(self.inputs, target_gear=int(msg.target_gear), shift_force_n=float(msg.shift_force_n),
                                   accelerator_pedal_limit=limit)
-            self.pending_latency["shift"] = stamp_to_ns(msg.header.stamp)
+            self._note_receipt("shift", msg)
         self._lockstep_offer("shift", msg)
+
+    def _note_receipt(self, source: str, msg: object) -> None:
+        if self.cfg.clock_mode != "realtime":
+            return
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        self.pending_latency[source] = stamp_ns
+        if len(self.receipt_latency_ms[source]) < 1_000_000:
+            self.receipt_latency_ms[source].append((time.time_ns() - stamp_ns) / 1e6)
 
     def _apply_safe_inputs(self) -> PlantInputs:
         inputs = self.inputs
@@ -297,7 +324,7 @@ class PlantNode(Node):
                     json.dump({**self.timing_summary(), "skipped_cycles": self.overruns,
                                "step_lateness_s": self.loop.stats.lateness_s,
                                "publish_intervals_s": self.publish_stats.intervals_s,
-                               "latency_ms": self.loop_latency_ms}, handle)
+                               "latency_ms": self.loop_latency_ms, "receipt_latency_ms": self.receipt_latency_ms}, handle)
 
     # --- outputs -----------------------------------------------------------------------------
     def _sim_time_ns(self) -> int:
@@ -325,6 +352,7 @@ class PlantNode(Node):
         else:
             status.level, status.message = DiagnosticStatus.OK, "ok"
         values = {"sim_time_s": f"{state.time_s:.3f}", "clock_mode": self.cfg.clock_mode, "rejected_inputs": str(self.guard.rejected),
+                  "out_of_step_commands": str(self.out_of_step),
                   "skipped_cycles": str(self.overruns), "stale_inputs": ",".join(sorted(self.stale_inputs))}
         values.update({k: f"{v:.4g}" for k, v in self.timing_summary().items()})
         status.values = [KeyValue(key=k, value=v) for k, v in values.items()]

@@ -23,6 +23,7 @@ SUITES: dict[str, dict[str, str]] = {
         "plant": "nodes.plant.validation",
         "clutch": "nodes.clutch.validation",
         "shift": "nodes.shift.compare",
+        "shift_graph": "nodes.shift.graph_compare",
         "can": "can_bridge.validation",
         "coastdown": "nodes.replay.coastdown_validation",
         "open_loop": "nodes.replay.open_loop",

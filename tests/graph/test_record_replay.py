@@ -47,6 +47,7 @@ def test_replayed_log_is_decoded_and_recorded_intact(procs, tmp_path):
         recorder = procs.start("topic_recorder", [sys.executable, "-m", "nodes.monitor.topic_recorder",
                                                   "--out", str(mcap_path), "--topics", "/can/measured"])
         probe.wait_for(lambda: "recording /can/measured" in procs.log("topic_recorder"), 60.0, "the recorder to subscribe")
+        probe.wait_for(lambda: probe.node.count_publishers("/can/measured") >= 1, 60.0, "the probe to see the bridge")
         replay = procs.start("replay", [sys.executable, "-m", "nodes.replay.replay", str(log), "-i", "remote", "-c", url])
         assert replay.wait(timeout=120) == 0, procs.log("replay")
         probe.wait_for(lambda: len(measured) >= len(speeds), 60.0, f"{len(speeds)} decoded frames")
