@@ -220,6 +220,9 @@ class DriveAwayLaw:
                            [speed_hold, lock_law, creep_law], self.torque_cmd_nm)
         modulating = np.isin(phase, (P.SLIP_CONTROL, P.LOCK_UP, P.CREEP)) & ~self.locked
         limited = np.clip(wanted, self.torque_cmd_nm - c.torque_fall_rate_factor * rise, self.torque_cmd_nm + rise)
+        # flare guard: an engine racing past flare_guard_speed gets the full wanted torque at once
+        flaring = (m.engine_speed_rad_s > c.flare_guard_speed_rad_s) & (wanted > limited)
+        limited = np.where(flaring, wanted, limited)
         self._rate_limited = (limited != wanted) | (limited < 0.0)
         self.torque_cmd_nm = np.where(modulating, np.maximum(limited, 0.0), self.torque_cmd_nm)
         return np.where(modulating, self.actuator.travel_for_torque_mm(self.torque_cmd_nm, slip_f), travel)

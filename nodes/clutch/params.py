@@ -94,6 +94,7 @@ class ControlParams:
     creep_enabled: bool
     creep_torque_nm: float = field(metadata=rng(0.0, 60.0))
     max_engagement_time_s: float = field(metadata=rng(0.2, 10.0))
+    flare_guard_speed_rad_s: float = field(metadata=rng(150.0, 480.0))
 
     def __post_init__(self) -> None:
         if self.anti_stall_recover_speed_rad_s <= self.anti_stall_speed_rad_s:

@@ -53,6 +53,9 @@ clutch:
     creep_enabled: false
     creep_torque_nm: 12.0       # clutch torque target while creeping at zero pedal
     max_engagement_time_s: 3.0  # drive-away: engagement start -> lock-up
+    flare_guard_speed_rad_s: 440.0  # 4200 rpm: above it the torque rise limit is lifted, the slip law
+                                    # alone holds the engine (a fast full pedal must not flare it to the
+                                    # governor; found in the full-pedal graph run at 4465 rpm)
   touch_point:
     torque_threshold_nm: 3.0    # M_K estimate (M_nap - J_M dw/dt) that counts as "touching"
     confirm_samples: 3          # consecutive samples above the threshold

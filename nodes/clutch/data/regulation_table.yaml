@@ -159,43 +159,43 @@ regulation_table:
       stalled: false
     - pedal_level: 0.6
       pedal_rate_per_s: 2.0
-      cost: 3.4595
-      engagement_time_s: 2.67
-      oscillation_p2p_nm: 33.8326
-      peak_jerk_m_s3: 6.7318
-      slip_energy_j: 38952.9932
+      cost: 3.3291
+      engagement_time_s: 2.8
+      oscillation_p2p_nm: 19.8468
+      peak_jerk_m_s3: 6.2179
+      slip_energy_j: 41883.134
       stalled: false
     - pedal_level: 0.7
       pedal_rate_per_s: 2.0
-      cost: 3.99
-      engagement_time_s: 2.98
-      oscillation_p2p_nm: 44.699
-      peak_jerk_m_s3: 5.9139
-      slip_energy_j: 58650.7985
+      cost: 3.7438
+      engagement_time_s: 2.5
+      oscillation_p2p_nm: 19.4963
+      peak_jerk_m_s3: 8.6054
+      slip_energy_j: 43111.1968
       stalled: false
     - pedal_level: 0.8
       pedal_rate_per_s: 2.0
-      cost: 4.4699
-      engagement_time_s: 2.94
-      oscillation_p2p_nm: 58.1323
-      peak_jerk_m_s3: 6.7806
-      slip_energy_j: 66017.6911
+      cost: 4.2241
+      engagement_time_s: 2.58
+      oscillation_p2p_nm: 18.4883
+      peak_jerk_m_s3: 9.2265
+      slip_energy_j: 56797.4613
       stalled: false
     - pedal_level: 0.9
       pedal_rate_per_s: 2.0
-      cost: 4.4915
-      engagement_time_s: 2.62
-      oscillation_p2p_nm: 38.4459
-      peak_jerk_m_s3: 8.3129
-      slip_energy_j: 66339.6228
+      cost: 5.1966
+      engagement_time_s: 2.36
+      oscillation_p2p_nm: 98.6651
+      peak_jerk_m_s3: 10.0426
+      slip_energy_j: 59736.2098
       stalled: false
     - pedal_level: 1.0
       pedal_rate_per_s: 2.0
-      cost: 4.6471
-      engagement_time_s: 2.91
-      oscillation_p2p_nm: 35.5496
-      peak_jerk_m_s3: 7.4905
-      slip_energy_j: 76819.5996
+      cost: 9.6082
+      engagement_time_s: 1.05
+      oscillation_p2p_nm: 416.7436
+      peak_jerk_m_s3: 23.2697
+      slip_energy_j: 18871.3609
       stalled: false
     - pedal_level: 0.1
       pedal_rate_per_s: 8.0
@@ -239,43 +239,43 @@ regulation_table:
       stalled: false
     - pedal_level: 0.6
       pedal_rate_per_s: 8.0
-      cost: 3.3102
-      engagement_time_s: 2.6
-      oscillation_p2p_nm: 20.755
-      peak_jerk_m_s3: 6.3984
-      slip_energy_j: 41718.3316
+      cost: 3.3131
+      engagement_time_s: 2.72
+      oscillation_p2p_nm: 18.4642
+      peak_jerk_m_s3: 6.0439
+      slip_energy_j: 44147.5672
       stalled: false
     - pedal_level: 0.7
       pedal_rate_per_s: 8.0
-      cost: 4.0321
-      engagement_time_s: 2.88
-      oscillation_p2p_nm: 46.5588
-      peak_jerk_m_s3: 6.1224
-      slip_energy_j: 59119.5863
+      cost: 3.6752
+      engagement_time_s: 2.44
+      oscillation_p2p_nm: 15.5624
+      peak_jerk_m_s3: 8.0051
+      slip_energy_j: 47462.1446
       stalled: false
     - pedal_level: 0.8
       pedal_rate_per_s: 8.0
-      cost: 4.2142
-      engagement_time_s: 3.0
-      oscillation_p2p_nm: 28.3301
-      peak_jerk_m_s3: 6.542
-      slip_energy_j: 68900.8467
+      cost: 4.182
+      engagement_time_s: 2.44
+      oscillation_p2p_nm: 18.818
+      peak_jerk_m_s3: 9.1084
+      slip_energy_j: 57604.0139
       stalled: false
     - pedal_level: 0.9
       pedal_rate_per_s: 8.0
-      cost: 4.5014
-      engagement_time_s: 2.52
-      oscillation_p2p_nm: 43.2
-      peak_jerk_m_s3: 8.0329
-      slip_energy_j: 68273.8361
+      cost: 5.4873
+      engagement_time_s: 2.16
+      oscillation_p2p_nm: 120.0783
+      peak_jerk_m_s3: 10.6873
+      slip_energy_j: 60041.4264
       stalled: false
     - pedal_level: 1.0
       pedal_rate_per_s: 8.0
-      cost: 4.6512
-      engagement_time_s: 2.78
-      oscillation_p2p_nm: 35.5632
-      peak_jerk_m_s3: 7.5964
-      slip_energy_j: 77690.8409
+      cost: 6.9433
+      engagement_time_s: 1.58
+      oscillation_p2p_nm: 60.4946
+      peak_jerk_m_s3: 25.7524
+      slip_energy_j: 28554.601
       stalled: false
   pedal_level:
   - 0.1
@@ -308,21 +308,21 @@ regulation_table:
     - 131.153226
     - 176.195147
     - 197.014006
-    - 247.771877
-    - 126.411816
-    - 200.640803
-    - 170.595685
-    - 131.59646
+    - 227.137711
+    - 259.194474
+    - 257.584659
+    - 211.298728
+    - 247.801796
   - - 257.698202
     - 85.380643
     - 182.66968
     - 182.003369
     - 217.074785
-    - 211.679898
-    - 188.640502
-    - 159.13616
-    - 103.634373
-    - 117.635577
+    - 231.072754
+    - 238.475261
+    - 255.381059
+    - 142.860983
+    - 252.62259
   speed_rise_time_s:
   - - 0.526333
     - 0.546057
@@ -339,21 +339,21 @@ regulation_table:
     - 0.722145
     - 0.825237
     - 0.700179
-    - 1.362232
-    - 1.494396
-    - 1.161178
-    - 0.747724
-    - 1.406425
+    - 0.806906
+    - 1.290965
+    - 0.459776
+    - 0.338099
+    - 0.143392
   - - 0.291332
     - 0.175418
     - 0.31601
     - 0.954245
     - 1.310445
-    - 0.549857
-    - 0.26884
-    - 0.649297
-    - 0.374311
-    - 0.791833
+    - 0.845369
+    - 0.63568
+    - 0.44204
+    - 0.186792
+    - 0.327297
   torque_rise_time_s:
   - - 0.128852
     - 0.147414
@@ -370,21 +370,21 @@ regulation_table:
     - 0.99323
     - 1.008672
     - 1.149448
-    - 1.092655
-    - 1.363091
-    - 1.342767
-    - 1.151281
-    - 1.293989
+    - 1.176556
+    - 0.970083
+    - 1.086896
+    - 1.003619
+    - 0.284608
   - - 1.662283
     - 0.55376
     - 1.005833
     - 1.045601
     - 1.190153
-    - 1.147691
-    - 1.305027
-    - 1.379875
-    - 1.182261
-    - 1.271334
+    - 1.199526
+    - 1.061705
+    - 1.053939
+    - 0.988462
+    - 0.243673
   lock_slip_rad_s:
   - - 39.972932
     - 50.810467
@@ -401,21 +401,21 @@ regulation_table:
     - 53.091416
     - 21.475903
     - 7.392212
-    - 55.896538
-    - 99.975891
-    - 97.046679
-    - 99.691354
-    - 94.093082
+    - 23.657649
+    - 33.200114
+    - 46.57205
+    - 99.358043
+    - 13.343938
   - - 68.1071
     - 32.856188
     - 63.655351
     - 5.408671
     - 11.990488
-    - 36.703353
-    - 97.863205
-    - 96.99751
-    - 99.458863
-    - 94.684979
+    - 20.463901
+    - 22.747155
+    - 48.144552
+    - 99.554939
+    - 11.282011
   lock_time_constant_s:
   - - 0.243602
     - 0.198461
@@ -432,18 +432,18 @@ regulation_table:
     - 0.797993
     - 0.275816
     - 0.724327
-    - 0.246532
-    - 0.736683
-    - 0.482341
-    - 0.213319
-    - 0.223964
+    - 0.229383
+    - 0.270736
+    - 0.220261
+    - 0.391348
+    - 0.663602
   - - 0.859768
     - 0.598571
     - 0.520855
     - 0.231064
     - 0.080631
-    - 0.226184
-    - 0.086015
-    - 0.200833
-    - 0.212185
-    - 0.237033
+    - 0.293604
+    - 0.232034
+    - 0.218285
+    - 0.546308
+    - 0.349216
