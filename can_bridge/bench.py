@@ -106,6 +106,9 @@ def tx_jitter_metrics(duration_s: float = 10.0) -> list[Metric]:
     codec = DbcCodec()
     ten_ms = {s.name for s in codec.specs if abs(s.cycle_time_s - 0.010) < 1e-9}
     lateness: list[float] = []
+    from nodes.common.realtime import RealtimeRequest, apply_realtime
+    for note in apply_realtime(RealtimeRequest(fifo_priority=50, lock_memory=False, freeze_gc=True)):
+        print(f"tx jitter bench: {note}")
     with EmbeddedBusServer() as server, can.Bus(server.url, interface="remote") as bus:
         b = Broadcaster(codec, time.monotonic, bus.send,
                         lateness_sink=lambda name, late_s: lateness.append(late_s) if name in ten_ms else None)

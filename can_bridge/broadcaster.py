@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import heapq
 import threading
+import time
 from dataclasses import dataclass, field
 from typing import Callable, Sequence
 
@@ -122,8 +123,9 @@ class Broadcaster:
         if self._lateness_sink is not None:
             self._lateness_sink(spec.name, lateness_s)
 
-    def run(self, stop: threading.Event, on_idle: Callable[[], None] | None = None) -> None:
-        """Poll until ``stop`` is set, sleeping on the event until the next frame is due.
+    def run(self, stop: threading.Event, on_idle: Callable[[], None] | None = None, spin_s: float = 0.0003) -> None:
+        """Poll until ``stop`` is set: sleep until ``spin_s`` before the next frame is due, then
+        spin (a sleep alone wakes up late by the scheduler's slack).
 
         ``on_idle`` runs between frames (e.g. to refresh values from the plant).
         """
@@ -132,5 +134,7 @@ class Broadcaster:
             if on_idle is not None:
                 on_idle()
             wait_s = next_due - self._clock()
-            if wait_s > 0:
-                stop.wait(wait_s)
+            if wait_s > spin_s:
+                time.sleep(wait_s - spin_s)
+            while self._clock() < next_due and not stop.is_set():
+                pass
