@@ -116,7 +116,7 @@ def tx_jitter_metrics(duration_s: float = 10.0) -> list[Metric]:
         stop = threading.Event()
         timer = threading.Timer(duration_s, stop.set)
         timer.start()
-        b.run(stop)
+        b.run(stop, spin_s=0.0003)
         timer.join()
     ms = np.array(lateness) * 1e3
     return [

@@ -123,9 +123,10 @@ class Broadcaster:
         if self._lateness_sink is not None:
             self._lateness_sink(spec.name, lateness_s)
 
-    def run(self, stop: threading.Event, on_idle: Callable[[], None] | None = None, spin_s: float = 0.0003) -> None:
+    def run(self, stop: threading.Event, on_idle: Callable[[], None] | None = None, spin_s: float = 0.0) -> None:
         """Poll until ``stop`` is set: sleep until ``spin_s`` before the next frame is due, then
-        spin (a sleep alone wakes up late by the scheduler's slack).
+        spin (a sleep alone wakes up late by the scheduler's slack; spinning holds the GIL, so it
+        is for a process that does nothing else, like the jitter bench).
 
         ``on_idle`` runs between frames (e.g. to refresh values from the plant).
         """
@@ -135,6 +136,6 @@ class Broadcaster:
                 on_idle()
             wait_s = next_due - self._clock()
             if wait_s > spin_s:
-                time.sleep(wait_s - spin_s)
-            while self._clock() < next_due and not stop.is_set():
+                stop.wait(wait_s - spin_s)
+            while spin_s > 0 and self._clock() < next_due and not stop.is_set():
                 pass

@@ -29,6 +29,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy  # noqa: E402
 from nodes.common.mcap_recorder import McapRecorder  # noqa: E402
 from nodes.common.ros2msg_schema import SchemaError  # noqa: E402
 from nodes.monitor.node import RECORD_QOS  # noqa: E402
+from nodes.tools.topic_echo import import_type  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 SKIP = {"/rosout", "/parameter_events"}
@@ -44,13 +45,6 @@ def run_metadata(argv: list[str]) -> dict[str, str]:
             "ros_domain_id": os.environ.get("ROS_DOMAIN_ID", "0"),
             "ros_automatic_discovery_range": os.environ.get("ROS_AUTOMATIC_DISCOVERY_RANGE", ""),
             "command": " ".join(argv), "git_revision": revision}
-
-
-def _import_type(type_name: str) -> type:
-    import importlib
-
-    package, kind, name = type_name.split("/")
-    return getattr(importlib.import_module(f"{package}.{kind}"), name)
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -73,7 +67,7 @@ def main(argv: list[str] | None = None) -> int:
             if topic in subscribed or topic in SKIP or (args.topics and topic not in args.topics):
                 continue
             try:
-                msg_type = _import_type(types[0])
+                msg_type = import_type(types[0])
                 recorder.add_topic(topic, types[0])
             except (ImportError, AttributeError, SchemaError) as error:
                 node.get_logger().warning(f"not recording {topic} [{types[0]}]: {error}")
