@@ -3,7 +3,8 @@
 Each strategy drives the whole cycle through scripts/run_hil's graph in lockstep (plant, clutch,
 shift, driver and monitor as separate processes); the monitor's recording gives the same figures
 as nodes/shift/compare.py's pure loop, which are also compared with it (graph vs pure fuel).
-OCTAVIA_VALIDATE_QUICK=1 runs only the first urban cycle (195 s) for a smoke pass.
+OCTAVIA_VALIDATE_QUICK=1 runs only the first urban cycle (195 s) for a smoke pass;
+OCTAVIA_VALIDATE_REUSE=1 recomputes the figures from graph runs already recorded in out_dir.
 """
 from __future__ import annotations
 
@@ -34,7 +35,8 @@ def _columns(path: Path, numeric: tuple[str, ...], text: tuple[str, ...] = ()) -
 def graph_trace(run_dir: Path) -> dict[str, np.ndarray]:
     """The compare.py trace layout from the monitor's CSVs (one row per plant step)."""
     state = _columns(run_dir / "data" / "plant_state.csv",
-                     ("vehicle_speed_m_s", "distance_m", "fuel_used_g", "engine_speed_rad_s", "jerk_m_s3", "engine_stalled"))
+                     ("vehicle_speed_m_s", "distance_m", "fuel_used_g", "engine_speed_rad_s", "jerk_m_s3", "engine_stalled",
+                      "gear_engaged"))
     status = _columns(run_dir / "data" / "shift_status.csv", ("shift_count",), ("fault",))
     t, first = np.unique(state["t_s"], return_index=True)          # step 0 is announced more than once
     trace = {name: values[first] for name, values in state.items()}
@@ -63,13 +65,15 @@ def run(out_dir: Path) -> list[Metric]:
     traces = {}
     for name in STRATEGIES:
         run_dir = out_dir / f"run_{name}"
+        reuse = os.environ.get("OCTAVIA_VALIDATE_REUSE") == "1" and (run_dir / "summary.json").exists()
         env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get("OCTAVIA_VALIDATE_DOMAIN", str(120 + os.getpid() % 40)))
-        result = subprocess.run([sys.executable, "-m", "nodes.launch.run_hil", "--scenario", str(scenario),
-                                 "--run-dir", str(run_dir), "--no-plots", "--set", f"shift.strategy={name}"],
-                                cwd=ROOT, env=env, capture_output=True, text=True, timeout=7200)
-        (out_dir / f"run_hil_{name}.log").write_text(result.stdout + result.stderr, encoding="utf-8")
-        if result.returncode != 0:
-            raise RuntimeError(f"graph run with strategy {name} failed ({result.returncode}); see {out_dir}")
+        if not reuse:
+            result = subprocess.run([sys.executable, "-m", "nodes.launch.run_hil", "--scenario", str(scenario),
+                                     "--run-dir", str(run_dir), "--no-plots", "--set", f"shift.strategy={name}"],
+                                    cwd=ROOT, env=env, capture_output=True, text=True, timeout=7200)
+            (out_dir / f"run_hil_{name}.log").write_text(result.stdout + result.stderr, encoding="utf-8")
+            if result.returncode != 0:
+                raise RuntimeError(f"graph run with strategy {name} failed ({result.returncode}); see {out_dir}")
         trace = traces[name] = graph_trace(run_dir)
         fig = cycle_figures(trace, cycle)
         pure, _, _ = run_cycle(name, cycle, duration_s=duration_s)

@@ -1,4 +1,4 @@
-# One raw CAN frame as seen on the bus. Published on /can/rx (received) and /can/tx (sent).
+# One raw CAN frame as seen on the bus. Published on /can/rx for every frame the bridge receives.
 std_msgs/Header header               # stamp = receive time on the ROS clock
 builtin_interfaces/Time bus_timestamp  # interface (kernel) timestamp where available, else receive time
 string channel                       # e.g. vcan0, ws://127.0.0.1:54701/
