@@ -17,7 +17,7 @@ from nodes.common.convert import ns_to_stamp, stamp_to_ns
 from nodes.common.lockstep import PeerSync
 from nodes.common.realtime import RealtimeRequest, apply_realtime
 from nodes.common.node_params import NodeParamError
-from nodes.plant.node import COMMAND_QOS
+from nodes.plant.node import COMMAND_QOS, PEER_QOS
 
 
 class ControllerNode(Node):
@@ -36,11 +36,11 @@ class ControllerNode(Node):
         self.sync = PeerSync(tuple(peers), peer_timeout_s)
         self.latest_peer: dict[str, Any] = {name: None for name in peers}
         self.command_pub = self.create_publisher(command[1], command[0], COMMAND_QOS)
-        self.status_pub = self.create_publisher(status[1], status[0], COMMAND_QOS)
+        self.status_pub = self.create_publisher(status[1], status[0], PEER_QOS)
         self.last_answer: tuple[int, Any, Any] | None = None
         self.reported_stale: set[str] = set()
         for name, (topic, msg_type) in peers.items():
-            self.create_subscription(msg_type, topic, lambda msg, n=name: self._on_peer(n, msg), COMMAND_QOS)
+            self.create_subscription(msg_type, topic, lambda msg, n=name: self._on_peer(n, msg), PEER_QOS)
         self.create_subscription(state_type, "/plant/state", self._on_state, COMMAND_QOS)
         if clock_mode == "lockstep":
             # Wall (steady) clock: peer time-outs must be noticed exactly when sim time stands still.

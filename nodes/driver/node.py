@@ -20,7 +20,7 @@ from nodes.common.ros_main import NodeFinished, run_node  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 from nodes.driver.player import ScenarioPlayer  # noqa: E402
 from nodes.driver.scenario import ScenarioError, load_scenario  # noqa: E402
-from nodes.plant.node import COMMAND_QOS  # noqa: E402
+from nodes.plant.node import COMMAND_QOS, PEER_QOS  # noqa: E402
 
 
 @dataclass(frozen=True)
@@ -42,7 +42,7 @@ class DriverNode(Node):
         self.cfg = declare_and_read(self, DriverNodeConfig)
         self.cfg.validate()
         self.player = ScenarioPlayer(load_scenario(self.cfg.scenario))
-        self.pub = self.create_publisher(DriverInput, "/driver/input", COMMAND_QOS)
+        self.pub = self.create_publisher(DriverInput, "/driver/input", PEER_QOS)
         self.create_subscription(PlantStateMsg, "/plant/state", self._on_state, COMMAND_QOS)
         self.last_speed_m_s = 0.0
         self.answered: dict[int, DriverInput] = {}

@@ -21,7 +21,7 @@ from pathlib import Path  # noqa: E402
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue  # noqa: E402
 from rclpy.node import Node  # noqa: E402
-from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy  # noqa: E402
+from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy, HistoryPolicy  # noqa: E402
 from rosgraph_msgs.msg import Clock  # noqa: E402
 
 from octavia_hil_interfaces.msg import ClutchCommand, DriverInput, GearCommand, PlantState as PlantStateMsg  # noqa: E402
@@ -37,6 +37,11 @@ from nodes.plant.state import PlantInputs  # noqa: E402
 
 DEFAULT_PARAMS_FILE = str(Path(__file__).resolve().parent / "config" / "octavia.yaml")
 COMMAND_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+# Peer streams a lockstep controller waits on (driver input, shift and clutch status): transient
+# local, so a subscription that matches late (discovery at start-up) still gets the message for
+# the step it needs instead of timing out and going on without it.
+PEER_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                      durability=DurabilityPolicy.TRANSIENT_LOCAL)
 PARTICIPANT_TOPICS = {"driver": "/driver/input", "clutch": "/clutch/command", "shift": "/shift/gear_command"}
 
 
