@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import argparse
 import os
+import socket
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -22,6 +23,11 @@ from can_bridge.safety import check_interface
 VCAN0_PATH = Path("/sys/class/net/vcan0")
 DEFAULT_PORT_FILE = Path(tempfile.gettempdir()) / f"octavia-hil-{os.getuid()}" / "embedded_bus.port"
 PORT_FILE_ENV = "OCTAVIA_CAN_PORT_FILE"
+# A full 500 kbit/s bus is ~3,700 frames/s; the kernel's default socket buffer (~200 KiB, ~1,400
+# SocketCAN frames with their skb overhead) overflows when the reader stalls for 0.4 s (a GC pause,
+# or a slow emulated CPU in the VM tier). 4 MiB holds ~8 s.
+SOCKETCAN_RCVBUF_BYTES = 4 * 1024 * 1024
+SO_RCVBUFFORCE = getattr(socket, "SO_RCVBUFFORCE", 33)
 
 
 @dataclass(frozen=True)
@@ -85,10 +91,41 @@ def choose_bus(interface: str | None = None, channel: str | None = None, bitrate
 def open_bus(choice: BusChoice, allow_real_bus: bool = False, **kwargs: object) -> can.BusABC:
     """Open the chosen bus after the safety check; errors chained as BusConfigError."""
     check_interface(choice.interface, choice.channel, allow_real_bus)
+    if choice.interface == "socketcan":
+        require_link_up(choice.channel)
     config: dict[str, object] = {"interface": choice.interface, "channel": choice.channel, **kwargs}
     if choice.bitrate is not None and choice.interface not in ("virtual", "remote"):
         config["bitrate"] = choice.bitrate
     try:
-        return can.Bus(**config)
+        bus = can.Bus(**config)
     except (can.CanError, OSError, ValueError) as exc:
         raise BusConfigError(f"cannot open {choice.interface} {choice.channel} (from {choice.source}): {exc}") from exc
+    sock = getattr(bus, "socket", None)
+    if choice.interface == "socketcan" and isinstance(sock, socket.socket):
+        enlarge_receive_buffer(sock, SOCKETCAN_RCVBUF_BYTES)
+    return bus
+
+
+def require_link_up(channel: str, sys_net: Path = Path("/sys/class/net")) -> None:
+    """A socket binds to a SocketCAN interface that is down, and then silently sends nothing:
+    refuse it (BusConfigError), so a reconnect after an outage waits for ``ip link set up``."""
+    try:
+        flags = int((sys_net / channel / "flags").read_text(encoding="ascii").strip(), 16)
+    except FileNotFoundError:
+        raise BusConfigError(f"no network interface {channel!r} ({sys_net / channel} missing)") from None
+    except (OSError, ValueError) as exc:
+        raise BusConfigError(f"cannot read the state of {channel}: {exc}") from exc
+    if not flags & 0x1:      # IFF_UP
+        raise BusConfigError(f"{channel} is down (ip link set {channel} up)")
+
+
+def enlarge_receive_buffer(sock: socket.socket, size_bytes: int) -> int:
+    """Ask for ``size_bytes`` of receive buffer (SO_RCVBUFFORCE as root, else SO_RCVBUF, which
+    net.core.rmem_max caps); returns what the kernel granted (it reports twice the payload size)."""
+    for option in (SO_RCVBUFFORCE, socket.SO_RCVBUF):
+        try:
+            sock.setsockopt(socket.SOL_SOCKET, option, size_bytes)
+            break
+        except PermissionError:
+            continue
+    return sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF)

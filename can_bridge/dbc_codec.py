@@ -104,6 +104,17 @@ class DbcCodec:
                 signal_names=tuple(s.name for s in message.signals))
         self._by_key: dict[int, FrameSpec] = {
             frame_key(s.frame_id, s.is_extended_id): s for s in self._specs.values()}
+        self._counter_bits: dict[str, tuple[int, ...]] = {
+            name: self._counter_patterns(name) for name, spec in self._specs.items()
+            if spec.integrity.counter_signal is not None}
+
+    def _counter_patterns(self, name: str) -> tuple[int, ...]:
+        """The payload bits (little-endian int) of counter values 0..15 with every other signal raw 0."""
+        message = self._messages[name]
+        counter = self._specs[name].integrity.counter_signal
+        raw = {sig.name: 0 for sig in message.signals}
+        return tuple(int.from_bytes(message.encode({**raw, counter: k}, scaling=False, strict=False), "little")
+                     for k in range(16))
 
     @property
     def specs(self) -> tuple[FrameSpec, ...]:
@@ -145,6 +156,26 @@ class DbcCodec:
         if spec.integrity.checksum_byte is not None:
             payload[spec.integrity.checksum_byte] = compute_checksum(spec.integrity, bytes(payload))
         return bytes(payload)
+
+    def encode_sequence(self, name: str, values: Mapping[str, float]) -> list[bytes]:
+        """The payloads for counters 0..15 (one payload for a message without counter), as a cyclic
+        transmitter hands them to the kernel: one strict encode, then the counter bits and the
+        checksum patched in (16 full encodes per update would cost 16x the CPU)."""
+        spec = self.spec(name)
+        first = self.encode(name, values, counter=0)
+        patterns = self._counter_bits.get(name)
+        if patterns is None:
+            return [first]
+        base = int.from_bytes(first, "little")
+        if spec.integrity.checksum_byte is not None:
+            base &= ~(0xFF << (8 * spec.integrity.checksum_byte))
+        out = []
+        for pattern in patterns:
+            payload = bytearray((base | pattern).to_bytes(spec.dlc, "little"))
+            if spec.integrity.checksum_byte is not None:
+                payload[spec.integrity.checksum_byte] = compute_checksum(spec.integrity, bytes(payload))
+            out.append(bytes(payload))
+        return out
 
     def decode(self, frame_id: int, is_extended_id: bool, data: bytes) -> DecodedFrame:
         """Physical values of a frame of our DBC; raises ChecksumError on a bad checksum."""

@@ -22,6 +22,7 @@ from can_bridge.bus_factory import add_bus_arguments, choose_bus, open_bus
 from can_bridge.dbc_codec import DbcCodec, frame_key
 from can_bridge.errors import CanBridgeError
 from can_bridge.groups import GroupTable, load_default_tables
+from can_bridge.kernel_cyclic import KernelCyclic
 from can_bridge.kwp2000 import KwpServer
 from can_bridge.params import BridgeParams
 from can_bridge.safety import TxGuard
@@ -43,7 +44,11 @@ class EcuEmulator:
                  codec: DbcCodec | None = None, params: BridgeParams | None = None,
                  tables: dict[int, GroupTable] | None = None, tp20_params: Tp20ServerParams = Tp20ServerParams(),
                  listen_only: bool = False, max_tx_rate_hz: float = 5000.0,
-                 lateness_sink: Callable[[str, float], None] | None = None) -> None:
+                 lateness_sink: Callable[[str, float], None] | None = None,
+                 kernel_cyclic: bool = False,
+                 on_broadcast_ids: Callable[[object, set[tuple[int, bool]]], None] | None = None) -> None:
+        """``kernel_cyclic``: the broadcast is a :class:`KernelCyclic` (SocketCAN BCM; the owner
+        attaches it to each bus it opens) instead of the paced :class:`Broadcaster`."""
         self.codec = codec or DbcCodec()
         self._clock = clock
         self._state = PlantState()
@@ -58,7 +63,11 @@ class EcuEmulator:
         self.uds = {UDS_IDS[a][0]: UdsIsoTpEndpoint(UdsServer(k), *UDS_IDS[a], send=self._guarded_send)
                     for a, k in self.kwp.items() if a in UDS_IDS}
         # nothing is broadcast before the first update_state: no plant, no frames
-        self.broadcaster = Broadcaster(self.codec, clock, self.guard, lateness_sink=lateness_sink)
+        self.broadcaster: Broadcaster | KernelCyclic
+        if kernel_cyclic:
+            self.broadcaster = KernelCyclic(self.codec, self.guard, clock, on_broadcast_ids=on_broadcast_ids)
+        else:
+            self.broadcaster = Broadcaster(self.codec, clock, self.guard, lateness_sink=lateness_sink)
 
     def update_state(self, state: PlantState) -> None:
         """The newest plant state: broadcast values and measuring blocks come from it."""

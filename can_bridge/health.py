@@ -14,6 +14,7 @@ import can
 
 from can_bridge.broadcaster import BroadcastCounters
 from can_bridge.decoder import DecoderCounters
+from can_bridge.errors import BusConfigError
 
 OK, WARN, ERROR = 0, 1, 2  # diagnostic_msgs/DiagnosticStatus levels
 
@@ -52,10 +53,14 @@ class BusSupervisor:
     """
 
     def __init__(self, opener: Callable[[], can.BusABC], policy: BackoffPolicy = BackoffPolicy(),
-                 clock: Callable[[], float] = time.monotonic) -> None:
+                 clock: Callable[[], float] = time.monotonic,
+                 on_open: Callable[[can.BusABC | None], None] | None = None) -> None:
+        """``on_open(bus)`` is called with every bus opened (also the first) and with None when it is
+        lost: what lives on the bus object (kernel cyclic tasks, socket filters) is set up again."""
         self._opener = opener
         self._policy = policy
         self._clock = clock
+        self._on_open = on_open
         self._bus: can.BusABC | None = None
         self._next_attempt_s = 0.0
         self._failures = 0
@@ -76,7 +81,7 @@ class BusSupervisor:
             return
         try:
             self._bus = self._opener()
-        except (can.CanError, OSError, ValueError) as exc:
+        except (can.CanError, OSError, ValueError, BusConfigError) as exc:
             self._failures += 1
             self.counters.failed_attempts += 1
             self.counters.last_error = str(exc)
@@ -91,6 +96,13 @@ class BusSupervisor:
             if self.counters.outages:
                 self.counters.reconnects += 1
         self._failures = 0
+        if self._on_open is not None:
+            self._on_open(self._bus)
+
+    def set_on_open(self, on_open: Callable[[can.BusABC | None], None]) -> None:
+        """Install ``on_open`` later (and call it now with the current bus)."""
+        self._on_open = on_open
+        on_open(self._bus)
 
     def _lost(self, exc: Exception) -> None:
         bus, self._bus = self._bus, None
@@ -104,6 +116,8 @@ class BusSupervisor:
                 bus.shutdown()
             except (can.CanError, OSError):
                 pass  # the interface is already gone
+        if self._on_open is not None:
+            self._on_open(None)
 
     def send(self, message: can.Message) -> None:
         """Send, or drop and count while the bus is down."""

@@ -30,6 +30,7 @@ from can_bridge.decoder import FrameDecoder  # noqa: E402
 from can_bridge.ecu_emulator import EcuEmulator  # noqa: E402
 from can_bridge.errors import CanBridgeError  # noqa: E402
 from can_bridge.health import BusSupervisor, HealthInputs, health_report  # noqa: E402
+from can_bridge.kernel_cyclic import KernelCyclic, apply_own_echo_filter  # noqa: E402
 from nodes.common.convert import dataclass_from_msg, fill_msg, ns_to_stamp  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 from nodes.common.ros_main import run_node  # noqa: E402
@@ -46,6 +47,9 @@ class CanBridgeNodeConfig:
     allow_real_bus: bool = False  # never transmit on a car's bus unless asked explicitly
     max_tx_rate_hz: float = 5000.0
     publish_raw_frames: bool = True
+    # "kernel": SocketCAN's broadcast manager times the cyclic frames (socketcan only); "paced": our
+    # Python loop does (any bus); "auto": kernel on socketcan, paced elsewhere.
+    cyclic_tx: str = "auto"
 
     def validate(self) -> None:
         if bool(self.interface) != bool(self.channel):
@@ -54,6 +58,14 @@ class CanBridgeNodeConfig:
             raise NodeParamError("bitrate", self.bitrate, "10000..1000000")
         if not 1.0 <= self.max_tx_rate_hz <= 20_000.0:
             raise NodeParamError("max_tx_rate_hz", self.max_tx_rate_hz, "1..20000")
+        if self.cyclic_tx not in ("auto", "kernel", "paced"):
+            raise NodeParamError("cyclic_tx", self.cyclic_tx, "'auto', 'kernel' or 'paced'")
+
+    def kernel_cyclic(self, interface: str) -> bool:
+        if self.cyclic_tx == "kernel" and interface != "socketcan":
+            raise NodeParamError("cyclic_tx", self.cyclic_tx, f"'paced' or 'auto' on interface {interface!r} "
+                                 "(the kernel's broadcast manager is SocketCAN's)")
+        return self.cyclic_tx == "kernel" or (self.cyclic_tx == "auto" and interface == "socketcan")
 
 
 class CanBridgeNode(Node):
@@ -66,8 +78,12 @@ class CanBridgeNode(Node):
         if not self.supervisor.is_up:
             raise CanBridgeError(f"cannot open the CAN bus {self.choice.interface} {self.choice.channel}: "
                                  f"{self.supervisor.counters.last_error}")
+        kernel = self.cfg.kernel_cyclic(self.choice.interface)
         self.emulator = EcuEmulator(self.supervisor.send, listen_only=self.cfg.listen_only,
-                                    max_tx_rate_hz=self.cfg.max_tx_rate_hz)
+                                    max_tx_rate_hz=self.cfg.max_tx_rate_hz, kernel_cyclic=kernel,
+                                    on_broadcast_ids=self._filter_own_echo)
+        if isinstance(self.emulator.broadcaster, KernelCyclic):
+            self.supervisor.set_on_open(self.emulator.broadcaster.attach)
         diagnostic_ids = {frame_key(i, False) for i in self.emulator.tp20.response_ids()}
         self.decoder = FrameDecoder(self.emulator.codec, diagnostic_ids)
         self.diagnostic_frames = 0
@@ -81,7 +97,16 @@ class CanBridgeNode(Node):
         self._thread = threading.Thread(target=self._io_loop, name="can-io", daemon=True)
         self._thread.start()
         self.get_logger().info(f"CAN on {self.choice.interface} {self.choice.channel} (from {self.choice.source})"
-                               + (", listen-only" if self.cfg.listen_only else ""))
+                               + (", listen-only" if self.cfg.listen_only else "")
+                               + (", cyclic frames timed by the kernel (BCM)" if kernel else ", cyclic frames paced"))
+
+    def _filter_own_echo(self, bus: Any, ids: set[tuple[int, bool]]) -> None:
+        """Keep the kernel's broadcast of our own frames out of our decoder (see kernel_cyclic.py)."""
+        try:
+            apply_own_echo_filter(bus.socket, ids)
+        except (AttributeError, OSError) as error:
+            self.get_logger().error(f"cannot filter our own broadcast out of the receive path: {error}; "
+                                    "frames we send will be decoded as received")
 
     def _on_state(self, msg: PlantStateMsg) -> None:
         self._latest_state = dataclass_from_msg(PlantState, msg)   # handed to the I/O thread

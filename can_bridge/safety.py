@@ -47,6 +47,8 @@ class TxGuardCounters:
     refused_ids: int = 0
     listen_only_dropped: int = 0
     rate_limited: int = 0
+    cyclic_reserved_hz: float = 0.0     # handed to the kernel's cyclic transmitter (BCM)
+    cyclic_refused: int = 0
 
 
 class TxGuard:
@@ -71,17 +73,40 @@ class TxGuard:
         self.listen_only = listen_only
         self.counters = TxGuardCounters()
 
-    def __call__(self, message: can.Message) -> None:
+    def reserve_cyclic(self, message: can.Message, period_s: float) -> bool:
+        """Admit a frame the kernel will send every ``period_s``: the same
+        ID rule and listen-only as every frame; its rate is taken off the ad-hoc frames' budget, and a
+        reservation that would exceed ``max_rate_hz`` in total is refused (False, counted)."""
+        self._check_id(message)
+        if self.listen_only:
+            self.counters.listen_only_dropped += 1
+            return False
+        rate = 1.0 / period_s
+        if self.counters.cyclic_reserved_hz + rate > self._rate_hz:
+            self.counters.cyclic_refused += 1
+            return False
+        self.counters.cyclic_reserved_hz += rate
+        return True
+
+    def release_cyclic(self, period_s: float) -> None:
+        """The kernel no longer sends that frame (its bus was closed)."""
+        self.counters.cyclic_reserved_hz = max(0.0, self.counters.cyclic_reserved_hz - 1.0 / period_s)
+
+    def _check_id(self, message: can.Message) -> None:
         key = frame_key(message.arbitration_id, message.is_extended_id)
         if key not in self._allowed:
             self.counters.refused_ids += 1
             raise SafetyError(f"ID 0x{message.arbitration_id:X} (extended={message.is_extended_id}) "
                               "is not in the DBC or diagnostic set: not transmitted")
+
+    def __call__(self, message: can.Message) -> None:
+        self._check_id(message)
         if self.listen_only:
             self.counters.listen_only_dropped += 1
             return
         now = self._clock()
-        self._tokens = min(self._burst, self._tokens + (now - self._last_s) * self._rate_hz)
+        refill_hz = max(0.0, self._rate_hz - self.counters.cyclic_reserved_hz)
+        self._tokens = min(self._burst, self._tokens + (now - self._last_s) * refill_hz)
         self._last_s = now
         if self._tokens < 1.0:
             self.counters.rate_limited += 1

@@ -36,7 +36,9 @@ def apply_realtime(request: RealtimeRequest) -> list[str]:
     if request.fifo_priority > 0:
         try:
             os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(request.fifo_priority))
-            notes.append(f"SCHED_FIFO priority {request.fifo_priority}: granted")
+            others = _set_fifo_all_threads(request.fifo_priority)
+            notes.append(f"SCHED_FIFO priority {request.fifo_priority}: granted "
+                         f"(this thread and {others} running threads, e.g. the DDS receive threads)")
         except (PermissionError, OSError) as error:
             notes.append(f"SCHED_FIFO priority {request.fifo_priority}: NOT permitted ({error.strerror}); "
                          "running SCHED_OTHER (grant CAP_SYS_NICE / rtprio in limits.conf for real-time)")
@@ -62,6 +64,23 @@ def apply_realtime(request: RealtimeRequest) -> list[str]:
         gc.disable()         # collected explicitly between cycles, where there is slack
         notes.append("GC: frozen after start-up, automatic collection off (collected in idle time)")
     return notes
+
+
+def _set_fifo_all_threads(priority: int) -> int:
+    """SCHED_FIFO is per thread and only threads created later inherit it: the middleware's
+    receive threads already run when a node applies its settings, and a message waits for them."""
+    me = threading.get_native_id()
+    count = 0
+    for entry in os.listdir("/proc/self/task"):
+        tid = int(entry)
+        if tid == me:
+            continue
+        try:
+            os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(priority))
+            count += 1
+        except ProcessLookupError:      # the thread ended meanwhile
+            continue
+    return count
 
 
 def percentile(values: list[float], q: float) -> float:

@@ -72,3 +72,11 @@ def test_plant_state_goes_out_as_dbc_frames_and_bus_frames_come_back_decoded(pro
     finally:
         bus.shutdown()
         probe.close()
+
+
+def test_kernel_cyclic_on_a_bus_without_bcm_exits_2_naming_it(procs, embedded_bus):
+    proc = procs.node("can_bridge", "can_bridge.node", {"interface": "remote", "channel": embedded_bus,
+                                                         "cyclic_tx": "kernel"})
+    assert proc.wait(timeout=60) == 2
+    log = procs.log("can_bridge")
+    assert "cyclic_tx" in log and "SocketCAN" in log

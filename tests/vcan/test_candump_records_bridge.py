@@ -16,11 +16,11 @@ from tests.vcan.candump_log import read_log
 pytestmark = [pytest.mark.vcan, pytest.mark.graph]
 
 RECORD_S = 4.0
-# Natively the median cycle time must be within 20 % of the DBC's. Under QEMU TCG (with_vcan.sh's VM,
-# WITH_VCAN=vm) one emulated core sends only ~370 of the 740 frames/s (measured): there the bridge
-# must keep the DBC's rate order and stay within 0.8x..2.5x of each cycle time.
-IN_VM = os.environ.get("WITH_VCAN") == "vm"
-CYCLE_BOUNDS = (0.8, 2.5) if IN_VM else (0.8, 1.2)
+# On socketcan the bridge hands its cyclic frames to the kernel's broadcast manager (BCM), so even
+# under QEMU TCG (with_vcan.sh's VM) the cycle times are the kernel timer's: the median must be within
+# 5 % of the DBC's and every alive-counter step +1. (Paced from Python, one emulated core sent only
+# ~370 of the 740 frames/s.)
+CYCLE_BOUNDS = (0.95, 1.05)
 
 
 def _motor_1_span_s(log: Path) -> float:
@@ -55,7 +55,7 @@ def test_candump_log_of_the_bridge_matches_the_plant_state(procs, probe, can_uti
     from octavia_hil_interfaces.msg import PlantState
 
     from can_bridge.dbc_codec import DbcCodec
-    from tests.vcan.bridge import plant_state_msg, start_bridge
+    from tests.vcan.bridge import latest, plant_state_msg, start_bridge
 
     codec = DbcCodec()
     log = tmp_path / "bridge.log"
@@ -89,6 +89,7 @@ def test_candump_log_of_the_bridge_matches_the_plant_state(procs, probe, can_uti
     assert set(by_name) == set(expected), "every DBC message is broadcast"
 
     report = {}
+    jitter_ms: list[float] = []
     for name, entries in by_name.items():
         spec = codec.spec(name)
         for _, decoded in entries:    # every frame, not just one: the state was constant all along
@@ -99,17 +100,21 @@ def test_candump_log_of_the_bridge_matches_the_plant_state(procs, probe, can_uti
         if spec.integrity.counter_signal is not None:
             counters = [d.counter for _, d in entries]
             steps = [(b - a) % 16 for a, b in zip(counters, counters[1:])]
-            # +1 per frame; in the VM the guest kernel drops frames when the emulated CPU stalls
-            # (gaps then show as larger steps), natively every step must be 1.
-            ones = steps.count(1) / len(steps)
-            assert 0 not in steps and (ones >= 0.5 if IN_VM else ones == 1.0), \
-                f"{name} alive counter steps {sorted(set(steps))}, {ones:.0%} are +1"
+            assert set(steps) == {1}, f"{name} alive counter steps {sorted(set(steps))}"
         stamps = [t for t, _ in entries]
         gaps = [b - a for a, b in zip(stamps, stamps[1:])]
         assert len(gaps) >= 20, f"{name}: only {len(gaps) + 1} frames"
         median = statistics.median(gaps)
         report[name] = (median, spec.cycle_time_s)
+        if spec.cycle_time_s == 0.010:
+            jitter_ms.extend(abs(g - spec.cycle_time_s) * 1e3 for g in gaps)
     print("median cycle ms (measured, DBC):", {n: (round(m * 1e3, 2), c * 1e3) for n, (m, c) in report.items()})
+    jitter_ms.sort()
+    print(f"10 ms frames, cycle jitter from candump's kernel timestamps: p50 {jitter_ms[len(jitter_ms) // 2]:.3f} ms, "
+          f"p99 {jitter_ms[int(0.99 * (len(jitter_ms) - 1))]:.3f} ms, max {jitter_ms[-1]:.3f} ms over {len(jitter_ms)} "
+          f"intervals ({os.environ.get('WITH_VCAN', 'native')})")
+    receive = latest(diagnostics, "can_bridge: receive")
+    assert receive.get("rx_total") == "0", f"the bridge received its own broadcast: {receive}"
     low, high = CYCLE_BOUNDS
     for name, (median, cycle_s) in report.items():
         assert low * cycle_s <= median <= high * cycle_s, \

@@ -140,3 +140,23 @@ def test_gearbox_frame_is_extended_and_outside_11_bit_space() -> None:
 def test_cycle_times_from_dbc() -> None:
     assert CODEC.spec("Motor_1").cycle_time_s == pytest.approx(0.010)
     assert CODEC.spec("Kombi_1").cycle_time_s == pytest.approx(0.025)
+
+
+@pytest.mark.parametrize("name", [s.name for s in CODEC.specs if s.name != "Motor_2"])
+def test_encode_sequence_equals_one_full_encode_per_counter(name: str) -> None:
+    """The patched counter/checksum sequence the kernel transmitter cycles is byte-identical to
+    encoding every counter value in full, at both range ends of every other signal."""
+    spec = CODEC.spec(name)
+    for end in (0, 1):
+        values = {sig: CODEC.signal_range(name, sig)[end] for sig in _base_values(name, None)}
+        sequence = CODEC.encode_sequence(name, values)
+        if spec.integrity.counter_signal is None:
+            assert sequence == [CODEC.encode(name, values)]
+        else:
+            assert sequence == [CODEC.encode(name, values, counter=k) for k in range(16)]
+
+
+def test_encode_sequence_of_a_multiplexed_page() -> None:
+    values = _base_values("Motor_2", 3)
+    values["Max_Torque"] = 210.0
+    assert CODEC.encode_sequence("Motor_2", values) == [CODEC.encode("Motor_2", values)]

@@ -176,3 +176,63 @@ def test_embedded_bus_cli_writes_and_removes_the_port_file(tmp_path: Path) -> No
         cli.send_signal(signal.SIGTERM)
         cli.communicate(timeout=10)
     assert cli.returncode == 0 and not port_file.exists()
+
+
+
+def test_receive_buffer_is_enlarged_for_a_full_bus() -> None:
+    """SocketCAN sockets take the same SOL_SOCKET options as this UDP socket on loopback. Root gets
+    the whole request (the kernel reports it doubled); others at most rmem_max, never less than before."""
+    import socket
+
+    from can_bridge.bus_factory import enlarge_receive_buffer
+
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as sock:
+        sock.bind(("127.0.0.1", 0))
+        before = sock.getsockopt(socket.SOL_SOCKET, socket.SO_RCVBUF)
+        granted = enlarge_receive_buffer(sock, 4 * 1024 * 1024)
+    if os.geteuid() == 0:
+        assert granted == 2 * 4 * 1024 * 1024
+    else:
+        assert granted >= before
+
+
+def test_socketcan_interface_that_is_down_or_missing_is_refused(tmp_path: Path) -> None:
+    from can_bridge.bus_factory import require_link_up
+
+    (tmp_path / "vcan0").mkdir()
+    (tmp_path / "vcan0" / "flags").write_text("0x80\n")       # IFF_NOARP only: down
+    with pytest.raises(BusConfigError, match="vcan0 is down"):
+        require_link_up("vcan0", tmp_path)
+    (tmp_path / "vcan0" / "flags").write_text("0xc1\n")       # IFF_UP | IFF_RUNNING | IFF_NOARP
+    require_link_up("vcan0", tmp_path)
+    with pytest.raises(BusConfigError, match="no network interface 'vcan1'"):
+        require_link_up("vcan1", tmp_path)
+
+
+def test_bus_supervisor_survives_open_bus_refusals_and_reports_each_bus_to_on_open() -> None:
+    """open_bus raises BusConfigError (e.g. vcan0 is down): retried with back-off, never fatal; the
+    on_open hook sees every bus opened and None when it is lost."""
+    now = [0.0]
+    fail = [False]
+    refuse = [0]
+    seen: list[object] = []
+
+    def opener() -> can.BusABC:
+        if refuse[0] > 0:
+            refuse[0] -= 1
+            raise BusConfigError("vcan0 is down (ip link set vcan0 up)")
+        return _FlakyBus(fail)
+
+    sup = BusSupervisor(opener, BackoffPolicy(0.1, 1.0), clock=lambda: now[0], on_open=seen.append)
+    first = sup.bus
+    fail[0], refuse[0] = True, 1
+    sup.send(can.Message(arbitration_id=0x280))
+    fail[0] = False
+    now[0] = 0.15
+    sup.send(can.Message(arbitration_id=0x280))        # refused: vcan0 still down
+    assert not sup.is_up and sup.counters.last_error.startswith("vcan0 is down")
+    now[0] = 0.5
+    sup.send(can.Message(arbitration_id=0x280))
+    assert sup.is_up and sup.counters.reconnects == 1
+    assert seen == [first, None, sup.bus] and sup.bus is not first
+    sup.shutdown()

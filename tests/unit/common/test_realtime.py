@@ -49,3 +49,35 @@ def test_percentile_and_warmup_exclusion():
         stats.add(lateness, 0.01, 0.001)
     summary = stats.summary()
     assert summary["cycles"] == 4 and summary["lateness_max_ms"] == 2.0
+
+
+def test_fifo_reaches_threads_that_already_run() -> None:
+    """The middleware's receive threads exist before a node asks for SCHED_FIFO; they must get it too.
+    Runs in a child process so the test runner itself never becomes real-time."""
+    import subprocess
+    import sys
+    import textwrap
+
+    code = textwrap.dedent("""
+        import os, threading
+        from nodes.common.realtime import RealtimeRequest, apply_realtime
+        ready, stop, tid = threading.Event(), threading.Event(), []
+        def worker():
+            tid.append(threading.get_native_id()); ready.set(); stop.wait(10)
+        t = threading.Thread(target=worker); t.start(); ready.wait(10)
+        notes = apply_realtime(RealtimeRequest(fifo_priority=5, lock_memory=False, freeze_gc=False))
+        print(notes[0])
+        granted = "granted" in notes[0]
+        print("FIFO" if os.sched_getscheduler(tid[0]) == os.SCHED_FIFO else "OTHER", "granted" if granted else "refused")
+        stop.set(); t.join()
+    """)
+    from pathlib import Path
+    repo = Path(__file__).resolve().parents[3]
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True,
+                         cwd=repo).stdout
+    last = out.strip().splitlines()[-1]
+    if last.endswith("refused"):
+        import pytest
+        pytest.skip(f"SCHED_FIFO not permitted here: {out.splitlines()[0]}")
+    assert last == "FIFO granted", out
+    assert "1 running threads" in out

@@ -1,0 +1,191 @@
+"""KernelCyclic against a fake bus with send_periodic (the real BCM path runs in the vcan tier):
+which frames are handed to the kernel, counter sequences, updates only on change, phase offsets,
+safety (listen-only, rate budget), re-attach after an outage, and the own-echo socket filter."""
+from __future__ import annotations
+
+import math
+import struct
+from dataclasses import replace
+
+import can
+import pytest
+
+from can_bridge.dbc_codec import DbcCodec, frame_key
+from can_bridge.kernel_cyclic import (CAN_EFF_FLAG, CAN_INV_FILTER, PASS_ALL_FILTER, KernelCyclic,
+                                      own_echo_filter)
+from can_bridge.params import BridgeParams
+from can_bridge.safety import TxGuard
+from can_bridge.signals import SignalMapper
+from can_bridge.synthetic import constant_state
+
+CODEC = DbcCodec()
+
+
+class FakeTask:
+    def __init__(self, messages: list[can.Message], period_s: float) -> None:
+        self.messages = messages
+        self.period_s = period_s
+        self.modifications = 0
+
+    def modify_data(self, messages: list[can.Message]) -> None:
+        assert len(messages) == len(self.messages)
+        self.messages = messages
+        self.modifications += 1
+
+    def stop(self) -> None:
+        pass
+
+
+class FakeBus:
+    def __init__(self) -> None:
+        self.tasks: dict[str, FakeTask] = {}
+
+    def send_periodic(self, messages, period_s, store_task=True):
+        task = FakeTask(list(messages), period_s)
+        self.tasks[CODEC.spec_for_id(messages[0].arbitration_id, messages[0].is_extended_id).name] = task
+        return task
+
+
+class Clock:
+    def __init__(self) -> None:
+        self.t = 100.0
+
+    def __call__(self) -> float:
+        return self.t
+
+
+def _make(listen_only: bool = False, max_rate_hz: float = 5000.0):
+    clock = Clock()
+    allowed = {frame_key(s.frame_id, s.is_extended_id) for s in CODEC.specs}
+    guard = TxGuard(lambda m: None, allowed, max_rate_hz=max_rate_hz, listen_only=listen_only, clock=clock)
+    filters: list[set] = []
+    kc = KernelCyclic(CODEC, guard, clock, on_broadcast_ids=lambda bus, ids: filters.append(set(ids)))
+    return kc, clock, guard, filters
+
+
+def _values(rpm: float = 2100.0):
+    state = replace(constant_state(), engine_speed_rad_s=rpm * math.pi / 30.0)
+    return SignalMapper(CODEC, BridgeParams()).map(state)
+
+
+def test_every_frame_is_handed_to_the_kernel_at_its_cycle_with_its_counter_sequence() -> None:
+    kc, clock, guard, filters = _make()
+    bus = FakeBus()
+    kc.attach(bus)
+    kc.update(_values())
+    clock.t += 0.011                     # past every phase offset (spread over the 10 ms cycle)
+    kc.poll()
+    assert set(bus.tasks) == {s.name for s in CODEC.specs}
+    for spec in CODEC.specs:
+        task = bus.tasks[spec.name]
+        assert task.period_s == spec.cycle_time_s
+        payloads = [bytes(m.data) for m in task.messages]
+        if spec.integrity.counter_signal is None:
+            assert len(payloads) == 1
+        else:
+            decoded = [CODEC.decode(spec.frame_id, spec.is_extended_id, p) for p in payloads]   # checksums verified
+            assert [d.counter for d in decoded] == list(range(16))
+        assert all(m.arbitration_id == spec.frame_id and m.is_extended_id == spec.is_extended_id
+                   for m in task.messages)
+    # the echo filter was installed before the tasks started, and covers all of them in the end
+    assert filters[-1] == {(s.frame_id, s.is_extended_id) for s in CODEC.specs}
+    assert guard.counters.cyclic_reserved_hz == pytest.approx(sum(1 / s.cycle_time_s for s in CODEC.specs))
+
+
+def test_tasks_start_at_their_phase_offsets() -> None:
+    kc, clock, _, _ = _make()
+    bus = FakeBus()
+    kc.attach(bus)
+    kc.update(_values())
+    assert list(bus.tasks) == [CODEC.specs[0].name]            # offset 0 only
+    next_due = kc.poll()
+    assert next_due == pytest.approx(clock.t + 0.010 / len(CODEC.specs))
+    clock.t = next_due
+    kc.poll()
+    assert list(bus.tasks) == [s.name for s in CODEC.specs[:2]]
+
+
+def test_only_changed_payloads_reach_the_kernel() -> None:
+    kc, clock, _, _ = _make()
+    bus = FakeBus()
+    kc.attach(bus)
+    kc.update(_values(2100.0))
+    clock.t += 0.011
+    kc.poll()
+    kc.update(_values(2100.0))
+    assert all(t.modifications == 0 for t in bus.tasks.values())
+    kc.update(_values(2500.0))
+    motor_1 = bus.tasks["Motor_1"]
+    assert motor_1.modifications == 1
+    assert CODEC.decode(0x280, False, bytes(motor_1.messages[0].data)).values["Engine_Speed"] == pytest.approx(2500, abs=0.25)
+    assert bus.tasks["Bremse_5"].modifications == 0          # yaw rate did not change
+
+
+def test_tx_counts_follow_the_kernel_schedule_and_survive_a_reattach() -> None:
+    kc, clock, guard, _ = _make()
+    bus = FakeBus()
+    kc.attach(bus)
+    kc.update(_values())
+    start = clock.t
+    clock.t += 0.011
+    kc.poll()
+    motor_1_start = start                                      # offset 0
+    clock.t = motor_1_start + 1.0
+    assert kc.counters.tx["Motor_1"] == 101                    # cycles 0..100
+    kc.detach()                                                # outage: the bus and its tasks are gone
+    assert guard.counters.cyclic_reserved_hz == pytest.approx(0.0)
+    clock.t += 5.0
+    assert kc.counters.tx["Motor_1"] == 101                    # nothing scheduled while down
+    fresh = FakeBus()
+    kc.attach(fresh)
+    assert "Motor_1" in fresh.tasks                            # set up again with the last values
+    clock.t += 0.5
+    assert kc.counters.tx["Motor_1"] == 101 + 51
+
+
+def test_listen_only_hands_nothing_to_the_kernel() -> None:
+    kc, clock, guard, filters = _make(listen_only=True)
+    bus = FakeBus()
+    kc.attach(bus)
+    kc.update(_values())
+    clock.t += 0.011
+    kc.poll()
+    assert bus.tasks == {} and filters == []
+    assert guard.counters.listen_only_dropped >= 1
+
+
+def test_rate_budget_refuses_what_exceeds_it() -> None:
+    kc, clock, guard, _ = _make(max_rate_hz=250.0)             # 2.5 of the 10 ms frames
+    bus = FakeBus()
+    kc.attach(bus)
+    kc.update(_values())
+    clock.t += 0.011
+    kc.poll()
+    assert 0 < len(bus.tasks) < len(CODEC.specs)
+    assert guard.counters.cyclic_reserved_hz <= 250.0 and guard.counters.cyclic_refused >= 1
+
+
+def test_send_periodic_failure_is_counted_not_raised() -> None:
+    kc, clock, guard, _ = _make()
+
+    class Broken(FakeBus):
+        def send_periodic(self, messages, period_s, store_task=True):
+            raise can.CanOperationError("BCM TX_SETUP: Network is down")
+
+    kc.attach(Broken())
+    kc.update(_values())
+    clock.t += 0.011
+    kc.poll()
+    kc.poll()                                                  # no retry storm between updates
+    assert kc.counters.send_errors == {s.name: 1 for s in CODEC.specs}
+    assert guard.counters.cyclic_reserved_hz == pytest.approx(0.0)
+    kc.update(_values())                                       # the next update tries again
+    assert kc.counters.send_errors["Motor_1"] == 2
+
+
+def test_own_echo_filter_layout() -> None:
+    packed = own_echo_filter([(0x280, False), (0x1F000440, True)])
+    entries = [struct.unpack("=II", packed[i:i + 8]) for i in range(0, len(packed), 8)]
+    assert entries == [(0x280 | CAN_INV_FILTER, 0xC00007FF),
+                       (0x1F000440 | CAN_EFF_FLAG | CAN_INV_FILTER, 0xDFFFFFFF)]
+    assert own_echo_filter([]) == PASS_ALL_FILTER
