@@ -45,8 +45,7 @@ class EcuEmulator:
                  tables: dict[int, GroupTable] | None = None, tp20_params: Tp20ServerParams = Tp20ServerParams(),
                  listen_only: bool = False, max_tx_rate_hz: float = 5000.0,
                  lateness_sink: Callable[[str, float], None] | None = None,
-                 kernel_cyclic: bool = False,
-                 on_broadcast_ids: Callable[[object, set[tuple[int, bool]]], None] | None = None) -> None:
+                 kernel_cyclic: bool = False) -> None:
         """``kernel_cyclic``: the broadcast is a :class:`KernelCyclic` (SocketCAN BCM; the owner
         attaches it to each bus it opens) instead of the paced :class:`Broadcaster`."""
         self.codec = codec or DbcCodec()
@@ -65,7 +64,7 @@ class EcuEmulator:
         # nothing is broadcast before the first update_state: no plant, no frames
         self.broadcaster: Broadcaster | KernelCyclic
         if kernel_cyclic:
-            self.broadcaster = KernelCyclic(self.codec, self.guard, clock, on_broadcast_ids=on_broadcast_ids)
+            self.broadcaster = KernelCyclic(self.codec, self.guard, clock)
         else:
             self.broadcaster = Broadcaster(self.codec, clock, self.guard, lateness_sink=lateness_sink)
 

@@ -14,48 +14,28 @@ set up again on the bus the supervisor reopens after an outage. Frames start at 
 not see each one), ``late`` stays 0: kernel timer lateness is not visible from here.
 
 Unlike a frame our raw socket sends, a BCM frame comes back to that raw socket like any other
-node's frame. ``own_echo_filter`` builds the raw-socket filter that keeps the IDs we broadcast out
-(CAN_RAW_JOIN_FILTERS with one inverted filter per ID), so the bridge does not decode itself; a
-replayed log is still decoded in full while nothing is broadcast (no plant state yet).
+node's frame. ``is_own_echo`` tells them apart by content and time: a frame with one of our IDs
+whose payload the kernel was cycling at the frame's (kernel receive) timestamp is ours and is not
+decoded; another node's frame on the same ID (a replayed log, a tester) carries other data and is.
+The history of superseded payloads is kept for ``echo_window_s`` (a reader lagging longer than
+that would decode its own old frames) and at most ``ECHO_HISTORY_MAX`` payloads per frame.
 """
 from __future__ import annotations
 
-import socket
-import struct
 import time
-from typing import Any, Callable, Iterable, Protocol, Sequence
+from typing import Any, Callable, Protocol, Sequence
 
 import can
 
 from can_bridge.broadcaster import BroadcastCounters, phase_offsets_s
-from can_bridge.dbc_codec import DbcCodec, FrameSpec
+from can_bridge.dbc_codec import DbcCodec, FrameSpec, frame_key
 from can_bridge.errors import EncodeError
 from can_bridge.safety import TxGuard
 from can_bridge.signals import FrameValues
 
 
-CAN_EFF_FLAG, CAN_RTR_FLAG, CAN_INV_FILTER = 0x80000000, 0x40000000, 0x20000000
-CAN_SFF_MASK, CAN_EFF_MASK = 0x7FF, 0x1FFFFFFF
-SOL_CAN_RAW, CAN_RAW_FILTER, CAN_RAW_JOIN_FILTERS = 101, 1, 6
-PASS_ALL_FILTER = struct.pack("=II", 0, 0)      # can_id 0, mask 0: every frame (the raw socket's default)
-
-
-def own_echo_filter(ids: Iterable[tuple[int, bool]]) -> bytes:
-    """Packed ``struct can_filter`` array: every frame except data frames with these (ID, extended) keys."""
-    filters = []
-    for arbitration_id, extended in sorted(set(ids)):
-        if extended:
-            can_id, mask = arbitration_id | CAN_EFF_FLAG, CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_EFF_MASK
-        else:
-            can_id, mask = arbitration_id, CAN_EFF_FLAG | CAN_RTR_FLAG | CAN_SFF_MASK
-        filters.append(struct.pack("=II", can_id | CAN_INV_FILTER, mask))
-    return b"".join(filters) or PASS_ALL_FILTER
-
-
-def apply_own_echo_filter(sock: socket.socket, ids: Iterable[tuple[int, bool]]) -> None:
-    """Install ``own_echo_filter`` on a SocketCAN raw socket (all filters must match: JOIN_FILTERS)."""
-    sock.setsockopt(SOL_CAN_RAW, CAN_RAW_JOIN_FILTERS, 1)
-    sock.setsockopt(SOL_CAN_RAW, CAN_RAW_FILTER, own_echo_filter(ids))
+ECHO_HISTORY_MAX = 8192     # superseded payloads remembered per frame (~5 s of 100 Hz updates)
+ECHO_SLACK_S = 0.05         # a frame stamped this long after its payload was replaced is still ours
 
 
 class CyclicTask(Protocol):
@@ -64,12 +44,13 @@ class CyclicTask(Protocol):
 
 
 class _Entry:
-    __slots__ = ("spec", "offset_s", "payloads", "task", "started_s")
+    __slots__ = ("spec", "offset_s", "payloads", "task", "started_s", "superseded")
 
     def __init__(self, spec: FrameSpec, offset_s: float) -> None:
         self.spec = spec
         self.offset_s = offset_s
         self.payloads: list[bytes] | None = None
+        self.superseded: dict[bytes, float] = {}    # payload -> wall time it stopped being sent (oldest first)
         self.task: CyclicTask | None = None
         self.started_s: float | None = None
 
@@ -78,16 +59,18 @@ class KernelCyclic:
     """Kernel-timed cyclic transmission of the DBC frames on a bus with ``send_periodic`` (socketcan)."""
 
     def __init__(self, codec: DbcCodec, guard: TxGuard, clock: Callable[[], float] = time.monotonic,
-                 specs: Sequence[FrameSpec] | None = None,
-                 on_broadcast_ids: Callable[[Any, set[tuple[int, bool]]], None] | None = None) -> None:
-        """``on_broadcast_ids(bus, ids)`` is told the set of IDs the kernel sends on ``bus`` whenever
-        it grows (the node installs ``apply_own_echo_filter`` with it)."""
+                 specs: Sequence[FrameSpec] | None = None, wall_clock: Callable[[], float] = time.time,
+                 echo_window_s: float = 5.0) -> None:
+        """``wall_clock`` is the clock of received frames' timestamps (SocketCAN: wall time)."""
         self._codec = codec
         self._guard = guard
         self._clock = clock
-        self._on_broadcast_ids = on_broadcast_ids
+        self._wall_clock = wall_clock
+        self._echo_window_s = echo_window_s
         chosen = list(specs if specs is not None else codec.specs)
         self._entries = {s.name: _Entry(s, off) for s, off in zip(chosen, phase_offsets_s(chosen))}
+        self._by_key = {frame_key(e.spec.frame_id, e.spec.is_extended_id): e for e in self._entries.values()}
+        self.own_echoes = 0
         self._bus: Any = None
         self._attached_s = 0.0
         self._counters = BroadcastCounters()
@@ -99,10 +82,18 @@ class KernelCyclic:
         self._counters.tx = self.tx_counts()
         return self._counters
 
-    @property
-    def broadcast_ids(self) -> set[tuple[int, bool]]:
-        """(ID, extended) of the frames the kernel is sending on the attached bus."""
-        return {(e.spec.frame_id, e.spec.is_extended_id) for e in self._entries.values() if e.task is not None}
+    def is_own_echo(self, message: can.Message) -> bool:
+        """True for a received frame the kernel sent for us (counted in ``own_echoes``)."""
+        entry = self._by_key.get(frame_key(message.arbitration_id, message.is_extended_id))
+        if entry is None or entry.started_s is None or message.is_remote_frame:
+            return False
+        data = bytes(message.data)
+        if data not in (entry.payloads or ()):
+            stopped = entry.superseded.get(data)
+            if stopped is None or (message.timestamp and message.timestamp > stopped + ECHO_SLACK_S):
+                return False
+        self.own_echoes += 1
+        return True
 
     def attach(self, bus: Any) -> None:
         """Use ``bus`` from now on (a fresh one after an outage: its predecessor's tasks died with it)."""
@@ -132,6 +123,7 @@ class KernelCyclic:
                 continue
             if payloads == entry.payloads:
                 continue
+            self._supersede(entry, payloads)
             entry.payloads = payloads
             if entry.task is not None:
                 self._call(entry, lambda e=entry: e.task.modify_data(self._messages(e)))
@@ -154,16 +146,25 @@ class KernelCyclic:
                 starting.append(entry)
             else:
                 entry.payloads = None    # refused (listen-only, rate budget): asked again on the next update
-        if not starting:
-            return next_due
-        if self._on_broadcast_ids is not None:    # the echo filter goes in before the first frame
-            ids = self.broadcast_ids | {(e.spec.frame_id, e.spec.is_extended_id) for e in starting}
-            self._on_broadcast_ids(self._bus, ids)
         for entry in starting:
             if not self._call(entry, lambda e=entry: self._start(e, self._messages(e))):
                 self._guard.release_cyclic(entry.spec.cycle_time_s)
                 entry.payloads = None    # tried again with the next update, not on every poll
         return next_due
+
+    def _supersede(self, entry: _Entry, payloads: list[bytes]) -> None:
+        now = self._wall_clock()
+        history = entry.superseded
+        for old in entry.payloads or ():
+            history.pop(old, None)
+            history[old] = now              # re-inserted: the dict stays ordered by time
+        for new in payloads:
+            history.pop(new, None)
+        while history:
+            oldest, stopped = next(iter(history.items()))
+            if stopped >= now - self._echo_window_s and len(history) <= ECHO_HISTORY_MAX:
+                break
+            del history[oldest]
 
     def _start(self, entry: _Entry, messages: list[can.Message]) -> None:
         entry.task = self._bus.send_periodic(messages, entry.spec.cycle_time_s, store_task=True)

@@ -30,7 +30,7 @@ from can_bridge.decoder import FrameDecoder  # noqa: E402
 from can_bridge.ecu_emulator import EcuEmulator  # noqa: E402
 from can_bridge.errors import CanBridgeError  # noqa: E402
 from can_bridge.health import BusSupervisor, HealthInputs, health_report  # noqa: E402
-from can_bridge.kernel_cyclic import KernelCyclic, apply_own_echo_filter  # noqa: E402
+from can_bridge.kernel_cyclic import KernelCyclic  # noqa: E402
 from nodes.common.convert import dataclass_from_msg, fill_msg, ns_to_stamp  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 from nodes.common.ros_main import run_node  # noqa: E402
@@ -80,8 +80,7 @@ class CanBridgeNode(Node):
                                  f"{self.supervisor.counters.last_error}")
         kernel = self.cfg.kernel_cyclic(self.choice.interface)
         self.emulator = EcuEmulator(self.supervisor.send, listen_only=self.cfg.listen_only,
-                                    max_tx_rate_hz=self.cfg.max_tx_rate_hz, kernel_cyclic=kernel,
-                                    on_broadcast_ids=self._filter_own_echo)
+                                    max_tx_rate_hz=self.cfg.max_tx_rate_hz, kernel_cyclic=kernel)
         if isinstance(self.emulator.broadcaster, KernelCyclic):
             self.supervisor.set_on_open(self.emulator.broadcaster.attach)
         diagnostic_ids = {frame_key(i, False) for i in self.emulator.tp20.response_ids()}
@@ -99,14 +98,6 @@ class CanBridgeNode(Node):
         self.get_logger().info(f"CAN on {self.choice.interface} {self.choice.channel} (from {self.choice.source})"
                                + (", listen-only" if self.cfg.listen_only else "")
                                + (", cyclic frames timed by the kernel (BCM)" if kernel else ", cyclic frames paced"))
-
-    def _filter_own_echo(self, bus: Any, ids: set[tuple[int, bool]]) -> None:
-        """Keep the kernel's broadcast of our own frames out of our decoder (see kernel_cyclic.py)."""
-        try:
-            apply_own_echo_filter(bus.socket, ids)
-        except (AttributeError, OSError) as error:
-            self.get_logger().error(f"cannot filter our own broadcast out of the receive path: {error}; "
-                                    "frames we send will be decoded as received")
 
     def _on_state(self, msg: PlantStateMsg) -> None:
         self._latest_state = dataclass_from_msg(PlantState, msg)   # handed to the I/O thread
@@ -126,6 +117,9 @@ class CanBridgeNode(Node):
                 message = self.supervisor.recv(0.0)
 
     def _on_frame(self, message: can.Message) -> None:
+        broadcaster = self.emulator.broadcaster
+        if isinstance(broadcaster, KernelCyclic) and broadcaster.is_own_echo(message):
+            return    # our own BCM frame coming back (a raw socket never sees its own sends)
         diagnostic = (not message.is_extended_id and (self.emulator.tp20.listens_to(message.arbitration_id)
                                                       or message.arbitration_id in self.emulator.uds))
         self.emulator.on_message(message)
@@ -149,7 +143,9 @@ class CanBridgeNode(Node):
         report = health_report(HealthInputs(channel=self.choice.channel, broadcast=self.emulator.broadcaster.counters,
                                             decoder=self.decoder.counters, outage=self.supervisor.counters,
                                             bus_up=self.supervisor.is_up,
-                                            extra={"diagnostic_frames_rx": float(self.diagnostic_frames)}))
+                                            extra={"diagnostic_frames_rx": float(self.diagnostic_frames),
+                                                   "own_broadcast_echoes": float(getattr(
+                                                       self.emulator.broadcaster, "own_echoes", 0))}))
         array = DiagnosticArray()
         array.header.stamp = self.get_clock().now().to_msg()
         for item in report:

@@ -60,7 +60,9 @@ def test_candump_log_of_the_bridge_matches_the_plant_state(procs, probe, can_uti
     codec = DbcCodec()
     log = tmp_path / "bridge.log"
     with log.open("wb") as out:
-        candump = subprocess.Popen([can_utils["candump"], "-L", "vcan0"], stdout=out, stderr=subprocess.PIPE,
+        # -r: a 4 MiB socket buffer, so candump itself does not drop frames when the (emulated) CPU stalls
+        candump = subprocess.Popen([can_utils["candump"], "-L", "-r", str(4 << 20), "vcan0"], stdout=out,
+                                   stderr=subprocess.PIPE,
                                    start_new_session=True)
     try:
         diagnostics = probe.subscribe(DiagnosticArray, "/diagnostics")
@@ -114,7 +116,8 @@ def test_candump_log_of_the_bridge_matches_the_plant_state(procs, probe, can_uti
           f"p99 {jitter_ms[int(0.99 * (len(jitter_ms) - 1))]:.3f} ms, max {jitter_ms[-1]:.3f} ms over {len(jitter_ms)} "
           f"intervals ({os.environ.get('WITH_VCAN', 'native')})")
     receive = latest(diagnostics, "can_bridge: receive")
-    assert receive.get("rx_total") == "0", f"the bridge received its own broadcast: {receive}"
+    assert receive.get("rx_total") == "0", f"the bridge decoded its own broadcast: {receive}"
+    assert float(latest(diagnostics, "can_bridge: extra")["own_broadcast_echoes"]) > 0, "kernel (BCM) path not used"
     low, high = CYCLE_BOUNDS
     for name, (median, cycle_s) in report.items():
         assert low * cycle_s <= median <= high * cycle_s, \

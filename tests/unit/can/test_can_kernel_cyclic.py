@@ -1,18 +1,16 @@
 """KernelCyclic against a fake bus with send_periodic (the real BCM path runs in the vcan tier):
 which frames are handed to the kernel, counter sequences, updates only on change, phase offsets,
-safety (listen-only, rate budget), re-attach after an outage, and the own-echo socket filter."""
+safety (listen-only, rate budget), re-attach after an outage, and telling our own echoes apart."""
 from __future__ import annotations
 
 import math
-import struct
 from dataclasses import replace
 
 import can
 import pytest
 
 from can_bridge.dbc_codec import DbcCodec, frame_key
-from can_bridge.kernel_cyclic import (CAN_EFF_FLAG, CAN_INV_FILTER, PASS_ALL_FILTER, KernelCyclic,
-                                      own_echo_filter)
+from can_bridge.kernel_cyclic import ECHO_SLACK_S, KernelCyclic
 from can_bridge.params import BridgeParams
 from can_bridge.safety import TxGuard
 from can_bridge.signals import SignalMapper
@@ -58,9 +56,8 @@ def _make(listen_only: bool = False, max_rate_hz: float = 5000.0):
     clock = Clock()
     allowed = {frame_key(s.frame_id, s.is_extended_id) for s in CODEC.specs}
     guard = TxGuard(lambda m: None, allowed, max_rate_hz=max_rate_hz, listen_only=listen_only, clock=clock)
-    filters: list[set] = []
-    kc = KernelCyclic(CODEC, guard, clock, on_broadcast_ids=lambda bus, ids: filters.append(set(ids)))
-    return kc, clock, guard, filters
+    kc = KernelCyclic(CODEC, guard, clock, wall_clock=clock, echo_window_s=5.0)
+    return kc, clock, guard, None
 
 
 def _values(rpm: float = 2100.0):
@@ -87,8 +84,6 @@ def test_every_frame_is_handed_to_the_kernel_at_its_cycle_with_its_counter_seque
             assert [d.counter for d in decoded] == list(range(16))
         assert all(m.arbitration_id == spec.frame_id and m.is_extended_id == spec.is_extended_id
                    for m in task.messages)
-    # the echo filter was installed before the tasks started, and covers all of them in the end
-    assert filters[-1] == {(s.frame_id, s.is_extended_id) for s in CODEC.specs}
     assert guard.counters.cyclic_reserved_hz == pytest.approx(sum(1 / s.cycle_time_s for s in CODEC.specs))
 
 
@@ -150,7 +145,7 @@ def test_listen_only_hands_nothing_to_the_kernel() -> None:
     kc.update(_values())
     clock.t += 0.011
     kc.poll()
-    assert bus.tasks == {} and filters == []
+    assert bus.tasks == {}
     assert guard.counters.listen_only_dropped >= 1
 
 
@@ -183,9 +178,29 @@ def test_send_periodic_failure_is_counted_not_raised() -> None:
     assert kc.counters.send_errors["Motor_1"] == 2
 
 
-def test_own_echo_filter_layout() -> None:
-    packed = own_echo_filter([(0x280, False), (0x1F000440, True)])
-    entries = [struct.unpack("=II", packed[i:i + 8]) for i in range(0, len(packed), 8)]
-    assert entries == [(0x280 | CAN_INV_FILTER, 0xC00007FF),
-                       (0x1F000440 | CAN_EFF_FLAG | CAN_INV_FILTER, 0xDFFFFFFF)]
-    assert own_echo_filter([]) == PASS_ALL_FILTER
+def test_own_echoes_are_told_from_other_nodes_frames_by_content_and_time() -> None:
+    kc, clock, _, _ = _make()
+    bus = FakeBus()
+    kc.attach(bus)
+    kc.update(_values(2100.0))
+    clock.t += 0.011
+    kc.poll()
+
+    def frame(task_name: str, data: bytes, stamp: float) -> can.Message:
+        spec = CODEC.spec(task_name)
+        return can.Message(arbitration_id=spec.frame_id, is_extended_id=spec.is_extended_id, data=data, timestamp=stamp)
+
+    old = [bytes(m.data) for m in bus.tasks["Bremse_1"].messages]
+    assert all(kc.is_own_echo(frame("Bremse_1", p, clock.t)) for p in old)       # all 16 counters
+    foreign = CODEC.encode("Motor_1", {**_values(3000.0)["Motor_1"]})
+    assert not kc.is_own_echo(frame("Motor_1", foreign, clock.t))                  # a replayed/tester frame
+    replaced_at = clock.t
+    kc.update(_values(2500.0))                                                     # Motor_1 payload replaced
+    motor_old = CODEC.encode("Motor_1", _values(2100.0)["Motor_1"])
+    clock.t += 0.3
+    assert kc.is_own_echo(frame("Motor_1", motor_old, replaced_at + ECHO_SLACK_S / 2))   # sent before, read late
+    assert not kc.is_own_echo(frame("Motor_1", motor_old, replaced_at + 1.0))      # someone else, later
+    assert kc.own_echoes == 17
+    clock.t += 10.0
+    kc.update(_values(2600.0))                                                     # the history is pruned
+    assert not kc.is_own_echo(frame("Motor_1", motor_old, replaced_at))
