@@ -60,6 +60,17 @@ def _make(listen_only: bool = False, max_rate_hz: float = 5000.0):
     return kc, clock, guard, None
 
 
+def _started(rpm: float = 2100.0, **guard_kw):
+    """Attached to a fake bus, one update, and past every phase offset (the 10 ms cycle)."""
+    kc, clock, guard, _ = _make(**guard_kw)
+    bus = FakeBus()
+    kc.attach(bus)
+    kc.update(_values(rpm))
+    clock.t += 0.011
+    kc.poll()
+    return kc, clock, guard, bus
+
+
 def _values(rpm: float = 2100.0):
     state = replace(constant_state(), engine_speed_rad_s=rpm * math.pi / 30.0)
     return SignalMapper(CODEC, BridgeParams()).map(state)
@@ -101,12 +112,7 @@ def test_tasks_start_at_their_phase_offsets() -> None:
 
 
 def test_only_changed_payloads_reach_the_kernel() -> None:
-    kc, clock, _, _ = _make()
-    bus = FakeBus()
-    kc.attach(bus)
-    kc.update(_values(2100.0))
-    clock.t += 0.011
-    kc.poll()
+    kc, clock, _, bus = _started(2100.0)
     kc.update(_values(2100.0))
     assert all(t.modifications == 0 for t in bus.tasks.values())
     kc.update(_values(2500.0))
@@ -139,23 +145,13 @@ def test_tx_counts_follow_the_kernel_schedule_and_survive_a_reattach() -> None:
 
 
 def test_listen_only_hands_nothing_to_the_kernel() -> None:
-    kc, clock, guard, filters = _make(listen_only=True)
-    bus = FakeBus()
-    kc.attach(bus)
-    kc.update(_values())
-    clock.t += 0.011
-    kc.poll()
+    kc, clock, guard, bus = _started(listen_only=True)
     assert bus.tasks == {}
     assert guard.counters.listen_only_dropped >= 1
 
 
 def test_rate_budget_refuses_what_exceeds_it() -> None:
-    kc, clock, guard, _ = _make(max_rate_hz=250.0)             # 2.5 of the 10 ms frames
-    bus = FakeBus()
-    kc.attach(bus)
-    kc.update(_values())
-    clock.t += 0.011
-    kc.poll()
+    kc, clock, guard, bus = _started(max_rate_hz=250.0)        # 2.5 of the 10 ms frames
     assert 0 < len(bus.tasks) < len(CODEC.specs)
     assert guard.counters.cyclic_reserved_hz <= 250.0 and guard.counters.cyclic_refused >= 1
 
@@ -179,12 +175,7 @@ def test_send_periodic_failure_is_counted_not_raised() -> None:
 
 
 def test_own_echoes_are_told_from_other_nodes_frames_by_content_and_time() -> None:
-    kc, clock, _, _ = _make()
-    bus = FakeBus()
-    kc.attach(bus)
-    kc.update(_values(2100.0))
-    clock.t += 0.011
-    kc.poll()
+    kc, clock, _, bus = _started(2100.0)
 
     def frame(task_name: str, data: bytes, stamp: float) -> can.Message:
         spec = CODEC.spec(task_name)
