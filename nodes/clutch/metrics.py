@@ -64,6 +64,7 @@ class EngagementFigures:
     slip_energy_j: FloatArray
     stalled: NDArray[np.bool_]
     min_engine_speed_rad_s: FloatArray
+    max_engine_speed_rad_s: FloatArray
     lock_time_s: FloatArray
 
 
@@ -111,7 +112,8 @@ def figures(tr: Traces, start_time_s: FloatArray, window_s: float,
     return EngagementFigures(
         engagement_time_s=out["eng"], locked=locked_any, oscillation_p2p_nm=out["p2p"],
         peak_jerk_m_s3=out["jerk"], slip_energy_j=tr.clutch_slip_energy_j[-1] - tr.clutch_slip_energy_j[0],
-        stalled=stalled, min_engine_speed_rad_s=tr.engine_speed_rad_s.min(axis=0), lock_time_s=out["lock"])
+        stalled=stalled, min_engine_speed_rad_s=tr.engine_speed_rad_s.min(axis=0),
+        max_engine_speed_rad_s=tr.engine_speed_rad_s.max(axis=0), lock_time_s=out["lock"])
 
 
 def cost(fig: EngagementFigures, max_engagement_time_s: float, weights: CostWeights = CostWeights()) -> FloatArray:

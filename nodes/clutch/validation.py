@@ -132,6 +132,8 @@ def run(out_dir: Path | str, plant_factory: PlantFactory | None = None,
             check(SUITE, f"{tag}_slip_energy_ratio", energy_ratio, "-", le=1.0),
             check(SUITE, f"{tag}_stall", float(reg.stalled[j]), "bool", le=0.0),
             check(SUITE, f"{tag}_engagement_time", reg.engagement_time_s[j], "s", le=t_max),
+            report(SUITE, f"{tag}_max_engine_speed", reg.max_engine_speed_rad_s[j] * 30.0 / np.pi, "rpm"),
+            report(SUITE, f"{tag}_naive_max_engine_speed", naive.max_engine_speed_rad_s[j] * 30.0 / np.pi, "rpm"),
             report(SUITE, f"{tag}_naive_stalled", float(naive.stalled[j]), "bool"),
             report(SUITE, f"{tag}_naive_engagement_time", naive.engagement_time_s[j], "s"),
         ]
@@ -140,6 +142,8 @@ def run(out_dir: Path | str, plant_factory: PlantFactory | None = None,
                      "p2p_nm": reg.oscillation_p2p_nm[j], "naive_p2p_nm": naive.oscillation_p2p_nm[j],
                      "jerk_m_s3": reg.peak_jerk_m_s3[j], "naive_jerk_m_s3": naive.peak_jerk_m_s3[j],
                      "slip_energy_j": reg.slip_energy_j[j], "naive_slip_energy_j": naive.slip_energy_j[j],
+                     "max_engine_rpm": reg.max_engine_speed_rad_s[j] * 30.0 / np.pi,
+                     "naive_max_engine_rpm": naive.max_engine_speed_rad_s[j] * 30.0 / np.pi,
                      "stalled": bool(reg.stalled[j]), "naive_stalled": bool(naive.stalled[j])})
     with (out_dir / "clutch_table.csv").open("w", newline="", encoding="utf-8") as fh:
         writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
