@@ -7,8 +7,8 @@
 #         passwordless sudo); a vcan0 created here is deleted again afterwards.
 # vm:     otherwise (or with --vm) CMD runs inside a virtme-ng VM (QEMU TCG, Debian's kernel) that sees
 #         this machine's filesystem read-only; only --out DIR (default: a fresh /tmp/octavia-vcan.*) and
-#         each --rwdir DIR are writable and written back. The guest gets HOME, TMPDIR, ROS_LOG_DIR and the
-#         pytest cache inside --out, PYTHONDONTWRITEBYTECODE=1, and a whitelisted copy of this environment
+#         each --rwdir DIR are writable and written back. The guest gets HOME, ROS_LOG_DIR and the
+#         pytest cache inside --out, TMPDIR on its own tmpfs, PYTHONDONTWRITEBYTECODE=1, and a whitelisted copy of this environment
 #         (PATH, VIRTUAL_ENV, PYTHONPATH, LD_LIBRARY_PATH, AMENT_*, ROS_*, RMW_*, CAN_*, OCTAVIA_*, PYTEST_*;
 #         more with WITH_VCAN_PASS_ENV="VAR1 VAR2"). The Python runtime is handed to the guest as read-only
 #         ext4 images (cached in WITH_VCAN_CACHE) because imports over 9p under TCG take minutes.

@@ -32,7 +32,10 @@ fi
 # shellcheck disable=SC1091
 source "$out/env.sh"
 export PATH="$PATH:/usr/sbin:/sbin"
-export HOME="$out/home" TMPDIR="$out/tmp" ROS_LOG_DIR="$out/ros_log" PYTHONDONTWRITEBYTECODE=1
+# TMPDIR on the guest's own tmpfs: pytest's capture files are unlinked open files, and 9p (the --out
+# share) fails ftruncate on those with ENOENT, which broke every test after the first failure.
+mkdir -p /tmp/with_vcan_tmp
+export HOME="$out/home" TMPDIR=/tmp/with_vcan_tmp ROS_LOG_DIR="$out/ros_log" PYTHONDONTWRITEBYTECODE=1
 export ROS_AUTOMATIC_DISCOVERY_RANGE="${ROS_AUTOMATIC_DISCOVERY_RANGE:-LOCALHOST}"
 export PYTEST_ADDOPTS="${PYTEST_ADDOPTS:+$PYTEST_ADDOPTS }-o cache_dir=$out/pytest_cache"
 export WITH_VCAN=vm WITH_VCAN_OUT="$out"

@@ -16,11 +16,14 @@ from tests.vcan.candump_log import read_log
 pytestmark = [pytest.mark.vcan, pytest.mark.graph]
 
 RECORD_S = 4.0
-# On socketcan the bridge hands its cyclic frames to the kernel's broadcast manager (BCM), so even
-# under QEMU TCG (with_vcan.sh's VM) the cycle times are the kernel timer's: the median must be within
-# 5 % of the DBC's and every alive-counter step +1. (Paced from Python, one emulated core sent only
-# ~370 of the 740 frames/s.)
-CYCLE_BOUNDS = (0.95, 1.05)
+# On socketcan the bridge hands its cyclic frames to the kernel's broadcast manager (BCM): every
+# alive-counter step must be +1 and natively the median cycle within 5 % of the DBC's. Debian 12's
+# kernel (6.1) re-arms the BCM timer relative to the expiry handler's run, so every cycle also
+# carries the handler's latency: under QEMU TCG (with_vcan.sh's VM) ~0.9 ms, measured median
+# 10.95 ms for the 10 ms frames; there the bound is 15 %. (Paced from Python, the VM's emulated
+# cores sent only ~370 of the 740 frames/s, median 19.5 ms.)
+IN_VM = os.environ.get("WITH_VCAN") == "vm"
+CYCLE_BOUNDS = (0.95, 1.15) if IN_VM else (0.95, 1.05)
 
 
 def _motor_1_span_s(log: Path) -> float:
