@@ -18,7 +18,7 @@ pytestmark = [pytest.mark.vcan, pytest.mark.graph]
 RECORD_S = 4.0
 # On socketcan the bridge hands its cyclic frames to the kernel's broadcast manager (BCM): every
 # alive-counter step must be +1 and natively the median cycle within 5 % of the DBC's. Debian 12's
-# kernel (6.1) re-arms the BCM timer relative to the expiry handler's run, so every cycle also
+# kernel (6.1) re-arms the BCM timer at now + interval in its expiry handler, so every cycle also
 # carries the handler's latency: under QEMU TCG (with_vcan.sh's VM) ~0.9 ms, measured median
 # 10.95 ms for the 10 ms frames; there the bound is 15 %. (Paced from Python, the VM's emulated
 # cores sent only ~370 of the 740 frames/s, median 19.5 ms.)
