@@ -4,7 +4,8 @@ embedded bus) in real-time mode, as in HIL use.
 Figures (issue 8): plant physics-step and 100 Hz publish period jitter (p50/p99/max), skipped
 cycles (overruns) and deadline misses over the run; closed-loop latency, from a plant state's
 publication through the clutch and shift nodes to the physics step that applies their command
-(p50/p99/max over every event); the graph's lockstep speed (simulated s per wall s) as a
+(p50/p99/max over every event after each controller's first second, whose events are counted
+and their worst reported apart: a late joiner drains its queue of states once); the graph's lockstep speed (simulated s per wall s) as a
 reference. Histograms as PNG.
 """
 from __future__ import annotations
@@ -103,6 +104,10 @@ def run(out_dir: Path) -> list[Metric]:
             report(s, f"loop_latency_{source}_p50", percentile(values, 50), "ms"),
             check(s, f"loop_latency_{source}_p99", percentile(values, 99), "ms", le=5.0),
             report(s, f"loop_latency_{source}_max", max(values, default=float("nan")), "ms"),
+            report(s, f"loop_latency_{source}_warmup_events_excluded", timing.get(f"latency_{source}_warmup_events",
+                                                                                 float("nan")), "events"),
+            report(s, f"loop_latency_{source}_warmup_receipt_max", timing.get(f"latency_{source}_warmup_receipt_max_ms",
+                                                                              float("nan")), "ms"),
         ]
     shift_receipt = timing["receipt_latency_ms"]["shift"]   # issue 4: plant state -> the gear command it causes
     metrics += [report("shift", "state_to_gear_command_p50", percentile(shift_receipt, 50), "ms"),

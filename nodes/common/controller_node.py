@@ -31,7 +31,8 @@ class ControllerNode(Node):
             raise NodeParamError("peer_timeout_s", peer_timeout_s, "0.05..600")
         self.clock_mode = clock_mode
         if clock_mode == "realtime":   # below the plant's priority: the plant keeps time
-            for note in apply_realtime(RealtimeRequest(fifo_priority=40, lock_memory=True, freeze_gc=False)):
+            for note in apply_realtime(RealtimeRequest(fifo_priority=40, lock_memory=True, freeze_gc=True,
+                                                       disable_gc=False)):
                 self.get_logger().info(f"real-time: {note}")
         self.sync = PeerSync(tuple(peers), peer_timeout_s)
         self.latest_peer: dict[str, Any] = {name: None for name in peers}

@@ -26,8 +26,10 @@ class RealtimeRequest:
     fifo_priority: int = 50          # 0 = don't ask for SCHED_FIFO
     lock_memory: bool = True
     cpu: int = -1                    # -1 = leave the affinity alone
-    freeze_gc: bool = True
+    freeze_gc: bool = True                  # start-up objects are never scanned again
+    disable_gc: bool = True                 # with freeze_gc: no automatic collection (the owner collects)
     gil_switch_interval_s: float = 0.0002   # the paced thread gets the GIL back within this
+    cpu_dma_latency_us: int = 0             # PM QoS request held for the process's life; -1 = none
 
 
 def apply_realtime(request: RealtimeRequest) -> list[str]:
@@ -54,16 +56,37 @@ def apply_realtime(request: RealtimeRequest) -> list[str]:
             notes.append(f"CPU affinity: pinned to CPU {request.cpu}")
         except (OSError, ValueError) as error:
             notes.append(f"CPU affinity {request.cpu}: NOT permitted ({error})")
+    if request.cpu_dma_latency_us >= 0:
+        notes.append(_hold_cpu_dma_latency(request.cpu_dma_latency_us))
     if request.gil_switch_interval_s > 0:
         # CPython hands the GIL over every 5 ms by default: a waking loop thread could wait that long.
         sys.setswitchinterval(request.gil_switch_interval_s)
         notes.append(f"GIL switch interval: {request.gil_switch_interval_s * 1e3:.2f} ms")
     if request.freeze_gc:
         gc.collect()
-        gc.freeze()          # start-up objects never scanned again
-        gc.disable()         # collected explicitly between cycles, where there is slack
-        notes.append("GC: frozen after start-up, automatic collection off (collected in idle time)")
+        gc.freeze()          # start-up objects never scanned again: a full collection stays short
+        if request.disable_gc:
+            gc.disable()     # collected explicitly between cycles, where there is slack
+            notes.append("GC: frozen after start-up, automatic collection off (collected in idle time)")
+        else:
+            notes.append("GC: frozen after start-up (collections scan only newer objects)")
     return notes
+
+
+_PM_QOS_FDS: list[int] = []      # open for the process's life: closing the file drops the request
+
+
+def _hold_cpu_dma_latency(latency_us: int, path: str = "/dev/cpu_dma_latency") -> str:
+    """The PM QoS request cyclictest makes: no CPU idle state slower to leave than ``latency_us``.
+    Measured here (a VM with the haltpoll idle driver): a FIFO sleep-then-spin 1 kHz loop on the
+    idle machine woke p99 8 ms / max 28 ms late without it, p99 1.3 ms / max 5.7 ms with it."""
+    try:
+        fd = os.open(path, os.O_WRONLY)
+        os.write(fd, int(latency_us).to_bytes(4, sys.byteorder, signed=True))
+    except OSError as error:
+        return f"PM QoS cpu_dma_latency {latency_us} us: NOT permitted ({error.strerror}); idle-state exit latency stays"
+    _PM_QOS_FDS.append(fd)
+    return f"PM QoS cpu_dma_latency {latency_us} us: held (no slow idle states while this process runs)"
 
 
 def _set_fifo_all_threads(priority: int) -> int:

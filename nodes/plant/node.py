@@ -43,6 +43,7 @@ COMMAND_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, histo
 PEER_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 PARTICIPANT_TOPICS = {"driver": "/driver/input", "clutch": "/clutch/command", "shift": "/shift/gear_command"}
+LATENCY_WARMUP_S = 1.0      # s of wall time after a source's first command: not in the latency statistics
 
 
 @dataclass(frozen=True)
@@ -138,6 +139,11 @@ class PlantNode(Node):
         self.pending_latency: dict[str, int] = {}
         self.loop_latency_ms: dict[str, list[float]] = {"clutch": [], "shift": []}
         self.receipt_latency_ms: dict[str, list[float]] = {"clutch": [], "shift": []}   # state -> command received
+        # Start-up is not the steady state (first matches, a late joiner draining its queue of
+        # states once): a source's commands in the LATENCY_WARMUP_S after its first are counted, not timed.
+        self.first_command_wall_s: dict[str, float] = {}
+        self.latency_warmup_events: dict[str, int] = {"clutch": 0, "shift": 0}
+        self.latency_warmup_max_ms: dict[str, float] = {"clutch": 0.0, "shift": 0.0}
 
         self.state_pub = self.create_publisher(PlantStateMsg, "/plant/state", COMMAND_QOS)
         self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
@@ -227,6 +233,12 @@ class PlantNode(Node):
         if self.cfg.clock_mode != "realtime":
             return
         stamp_ns = stamp_to_ns(msg.header.stamp)
+        first = self.first_command_wall_s.setdefault(source, time.monotonic())
+        if time.monotonic() - first < LATENCY_WARMUP_S:
+            self.latency_warmup_events[source] += 1
+            self.latency_warmup_max_ms[source] = max(self.latency_warmup_max_ms[source],
+                                                     (time.time_ns() - stamp_ns) / 1e6)
+            return
         self.pending_latency[source] = stamp_ns
         if len(self.receipt_latency_ms[source]) < 1_000_000:
             self.receipt_latency_ms[source].append((time.time_ns() - stamp_ns) / 1e6)
@@ -317,6 +329,8 @@ class PlantNode(Node):
             for q in (50, 99):
                 summary[f"latency_{source}_p{q}_ms"] = percentile(values, q)
             summary[f"latency_{source}_max_ms"] = max(values, default=float("nan"))
+            summary[f"latency_{source}_warmup_events"] = self.latency_warmup_events[source]
+            summary[f"latency_{source}_warmup_receipt_max_ms"] = self.latency_warmup_max_ms[source]
         return summary
 
     def finish(self) -> None:

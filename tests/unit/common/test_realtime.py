@@ -81,3 +81,19 @@ def test_fifo_reaches_threads_that_already_run() -> None:
         pytest.skip(f"SCHED_FIFO not permitted here: {out.splitlines()[0]}")
     assert last == "FIFO granted", out
     assert "1 running threads" in out
+
+
+def test_pm_qos_request_is_written_and_held_or_refused_by_name(tmp_path) -> None:
+    import sys
+
+    from nodes.common import realtime
+
+    target = tmp_path / "cpu_dma_latency"
+    target.write_bytes(b"")
+    note = realtime._hold_cpu_dma_latency(0, str(target))
+    assert "held" in note and target.read_bytes() == (0).to_bytes(4, sys.byteorder, signed=True)
+    assert realtime._PM_QOS_FDS, "the file stays open: closing it would drop the request"
+    import os
+    os.close(realtime._PM_QOS_FDS.pop())
+    refused = realtime._hold_cpu_dma_latency(0, str(tmp_path / "missing" / "cpu_dma_latency"))
+    assert "NOT permitted" in refused and "cpu_dma_latency" in refused
