@@ -114,21 +114,29 @@ def test_send_error_is_counted_not_raised() -> None:
 
 
 def test_real_clock_over_virtual_bus() -> None:
+    """Over the wall clock how many Motor_1 frames go out depends on how this machine schedules the
+    thread; what must hold is that every 10 ms cycle of the run is accounted for (sent, or skipped
+    and counted) and that every frame sent arrives."""
     channel = f"bc-{time.monotonic_ns()}"
     with can.Bus(interface="virtual", channel=channel) as tx, can.Bus(interface="virtual", channel=channel) as rx:
         b = Broadcaster(CODEC, time.monotonic, tx.send)
         b.update(SignalMapper(CODEC, BridgeParams()).map(PlantState()))
         stop = threading.Event()
         thread = threading.Thread(target=b.run, args=(stop,))
+        started = time.monotonic()
         thread.start()
-        received = []
-        deadline = time.monotonic() + 0.5
-        while time.monotonic() < deadline:
-            message = rx.recv(0.05)
-            if message is not None:
-                received.append(message)
+        stop.wait(0.5)
         stop.set()
         thread.join(2.0)
+        elapsed = time.monotonic() - started
         assert not thread.is_alive()
+        received = []
+        message = rx.recv(0.0)
+        while message is not None:
+            received.append(message)
+            message = rx.recv(0.0)
     motor_1 = [m for m in received if m.arbitration_id == 0x280]
-    assert 45 <= len(motor_1) <= 51  # 0.5 s / 10 ms
+    sent, skipped = b.counters.tx["Motor_1"], b.counters.skipped_cycles.get("Motor_1", 0)
+    assert len(motor_1) == sent
+    assert elapsed / 0.010 - 2 <= sent + skipped <= elapsed / 0.010 + 1, (sent, skipped, elapsed)
+    assert sent >= 25, "the broadcaster hardly ran"
