@@ -22,6 +22,8 @@ import tempfile
 import time
 from pathlib import Path
 
+import can
+
 from nodes.bench.durations import seconds
 from nodes.common.results import Metric, check, format_table, report
 from nodes.replay.logs import iter_log
@@ -33,22 +35,40 @@ ROOT = Path(__file__).resolve().parents[2]
 VCAN0 = Path("/sys/class/net/vcan0")
 
 
+MARKER_ID = 0x7FF          # not in the DBC: fences the recording, dropped before the comparison
+
+
 def _timestamps_ns(path: Path) -> list[tuple[int, bool, bytes, int]]:
     return [(f.message.arbitration_id, f.message.is_extended_id, bytes(f.message.data), f.timestamp_ns)
-            for f in iter_log(path)]
+            for f in iter_log(path) if f.message.arbitration_id != MARKER_ID]
+
+
+def _fence(bus: can.BusABC, out: Path, tag: int, timeout_s: float = 60.0) -> None:
+    """Send marker frames until candump has written one to ``out``: its socket is bound (first
+    fence) or everything sent before has reached the file (last fence)."""
+    marker = bytes([tag])
+    deadline = time.monotonic() + timeout_s
+    while time.monotonic() < deadline:
+        bus.send(can.Message(arbitration_id=MARKER_ID, is_extended_id=False, data=marker))
+        if f"{MARKER_ID:03X}#{tag:02X}".encode() in out.read_bytes():
+            return
+        time.sleep(0.05)     # poll interval; the condition is the marker in the file
+    raise RuntimeError(f"candump did not record the marker frame {tag} within {timeout_s:.0f} s")
 
 
 def _record(player: list[str], out: Path, timeout_s: float) -> None:
     """Run ``player`` while candump records vcan0 into ``out`` (candump started and ended by PID)."""
     with out.open("wb") as sink:
-        candump = subprocess.Popen(["candump", "-L", "-r", str(4 << 20), "vcan0"], stdout=sink,
+        # stdbuf -oL: candump's stdio would hold the fence markers in a 4 KiB buffer of a file
+        candump = subprocess.Popen(["stdbuf", "-oL", "candump", "-L", "-r", str(4 << 20), "vcan0"], stdout=sink,
                                    stderr=subprocess.PIPE, start_new_session=True)
     try:
-        time.sleep(0.5)          # candump's socket is bound before the first frame (no readiness signal)
-        result = subprocess.run(player, capture_output=True, text=True, timeout=timeout_s, cwd=ROOT)
-        if result.returncode != 0:
-            raise RuntimeError(f"{player[0]} exited {result.returncode}: {result.stderr[-2000:]}")
-        time.sleep(0.5)          # the last frames reach candump's file
+        with can.Bus(interface="socketcan", channel="vcan0") as bus:
+            _fence(bus, out, 1)
+            result = subprocess.run(player, capture_output=True, text=True, timeout=timeout_s, cwd=ROOT)
+            if result.returncode != 0:
+                raise RuntimeError(f"{player[0]} exited {result.returncode}: {result.stderr[-2000:]}")
+            _fence(bus, out, 2)
     finally:
         os.kill(candump.pid, signal.SIGINT)
         try:
