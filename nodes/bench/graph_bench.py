@@ -84,7 +84,9 @@ def run(out_dir: Path) -> list[Metric]:
     duration_s = seconds(60.0, 12.0)
     scenario = _scenario(out_dir / "bench_scenario.yaml", duration_s)
     stats_file = out_dir / "plant_timing.json"
-    _run_graph(out_dir, scenario, "realtime", ["--set", f"plant.timing_stats_file={stats_file}"])
+    # OCTAVIA_BENCH_GRAPH_SET="plant.rt_spin_s=0 ...": node parameters to try in the real-time run
+    overrides = [arg for item in os.environ.get("OCTAVIA_BENCH_GRAPH_SET", "").split() for arg in ("--set", item)]
+    _run_graph(out_dir, scenario, "realtime", ["--set", f"plant.timing_stats_file={stats_file}", *overrides])
     timing = json.loads(stats_file.read_text())
     s = "graph"
     metrics = [

@@ -32,7 +32,7 @@ def declare_and_read(node: Any, cls: type[T]) -> T:
         try:
             param = node.declare_parameter(f.name, list(default) if as_list else default, descriptor)
         except InvalidParameterTypeException as error:
-            raise NodeParamError(f.name, "(wrong type)", f"type of {default!r}") from error
+            raise NodeParamError(f.name, f"(wrong type: {error})", f"type of {default!r}") from error
         value = param.value
         if as_list:
             value = tuple(value)

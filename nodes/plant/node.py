@@ -65,6 +65,7 @@ class PlantNodeConfig:
     rt_lock_memory: bool = True
     rt_cpu: int = -1                  # pin the process to this CPU (-1 = no)
     rt_freeze_gc: bool = True
+    rt_spin_s: float = 0.00015        # realtime mode: spin (not sleep) this close to each 1 ms deadline
     timing_stats_file: str = ""       # realtime mode: loop statistics as JSON at exit
 
     def validate(self) -> None:
@@ -89,6 +90,8 @@ class PlantNodeConfig:
             raise NodeParamError("initial_speed_m_s", self.initial_speed_m_s, "0..60")
         if not 0.0 <= self.stale_brake_pedal <= 1.0:
             raise NodeParamError("stale_brake_pedal", self.stale_brake_pedal, "0..1")
+        if not 0.0 <= self.rt_spin_s <= 0.001:
+            raise NodeParamError("rt_spin_s", self.rt_spin_s, "0..0.001 s")
 
 
 class InputGuard:
@@ -165,8 +168,9 @@ class PlantNode(Node):
                 self.get_logger().info(f"real-time: {note}")
             idle = (lambda: gc.collect(0)) if self.cfg.rt_freeze_gc else None
             self.next_publish_step = self.steps_per_publish
-            # Sleep until 0.15 ms before each 1 ms deadline, spin the rest: ~15 % of a core for timing.
-            self.loop = PacedLoop(1.0 / self.cfg.physics_rate_hz, self._realtime_cycle, spin_s=0.00015, idle=idle)
+            # Sleep until rt_spin_s before each 1 ms deadline, spin the rest (0.15 ms: ~15 % of a core).
+            self.loop = PacedLoop(1.0 / self.cfg.physics_rate_hz, self._realtime_cycle, spin_s=self.cfg.rt_spin_s,
+                                  idle=idle)
             self.publish_stats = LoopStats(1.0 / self.cfg.publish_rate_hz)
             self.last_publish_s: float | None = None
             self.loop.start()
