@@ -11,7 +11,7 @@ from pathlib import Path
 
 import yaml
 
-from nodes.clutch.config_schema import build, rng
+from nodes.common.typed_config import from_mapping, rng
 from nodes.clutch.errors import ClutchConfigError
 
 DEFAULT_PARAMS_PATH = Path(__file__).resolve().parent / "config" / "clutch.yaml"
@@ -39,6 +39,8 @@ class ClampForceParams:
     force_n: tuple[float, ...] = field(metadata=rng(0.0, 20000.0))
 
     def __post_init__(self) -> None:
+        if len(self.lift_mm) < 2:
+            raise ClutchConfigError(f"clamp_force.lift_mm: {len(self.lift_mm)} point(s); the characteristic needs >= 2")
         if len(self.lift_mm) != len(self.force_n):
             raise ClutchConfigError(
                 f"clamp_force: lift_mm has {len(self.lift_mm)} points, force_n {len(self.force_n)}")
@@ -145,6 +147,6 @@ def load_params(path: Path | str | None = None) -> ClutchParams:
     if not isinstance(raw, dict) or "clutch" not in raw:
         raise ClutchConfigError(f"{path}: top-level key 'clutch' missing")
     try:
-        return build(ClutchParams, raw["clutch"], "clutch")
+        return from_mapping(ClutchParams, raw["clutch"], "clutch", ClutchConfigError)
     except ClutchConfigError as exc:
         raise ClutchConfigError(f"{path}: {exc}") from exc

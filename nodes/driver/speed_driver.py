@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import NamedTuple
 
 from nodes.driver.drive_cycle import DriveCycle
-from nodes.shift.validation import from_mapping, load_yaml_mapping, ranged
+from nodes.common.typed_config import from_mapping, load_yaml_mapping, ranged
 
 DEFAULT_DRIVER_FILE = Path(__file__).resolve().parent / "config" / "speed_driver.yaml"
 

@@ -16,7 +16,7 @@ from pathlib import Path
 from typing import Any, Mapping
 
 from nodes.shift.strategy import StrategyInputs
-from nodes.shift.validation import ConfigError, load_yaml_mapping
+from nodes.common.typed_config import ConfigError, load_yaml_mapping
 
 DEFAULT_RULES_FILE = Path(__file__).resolve().parent / "data" / "fuzzy_rules.yaml"
 INPUT_NAMES = ("vehicle_speed_km_h", "accelerator_pedal", "pedal_rate_1_s", "longitudinal_accel_m_s2",

@@ -7,7 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-from nodes.shift.validation import ConfigError, ranged
+from nodes.common.typed_config import ConfigError, ranged
 
 
 @dataclass(frozen=True)

@@ -21,7 +21,7 @@ from nodes.shift.eline import RPM_TO_RAD_S, ELine, eline_from_engine_map, surfac
 from nodes.shift.params import DEFAULT_PARAMS_FILE, load_shift_params  # noqa: E402
 from nodes.shift.shift_map import (DEFAULT_SHIFT_MAP_FILE, KMH_PER_M_S, ShiftLimits, ShiftMap,  # noqa: E402
                                    build_shift_map, save_shift_map)
-from nodes.shift.validation import from_mapping, load_yaml_mapping  # noqa: E402
+from nodes.common.typed_config import from_mapping, load_yaml_mapping  # noqa: E402
 
 DEFAULT_LIMITS_FILE = Path(__file__).resolve().parent / "config" / "shift_map.yaml"
 

@@ -24,7 +24,7 @@ import yaml
 
 from nodes.shift.eline import RPM_TO_RAD_S, ELine
 from nodes.shift.gearing import Gearing
-from nodes.shift.validation import ConfigError, from_mapping, load_yaml_mapping, ranged
+from nodes.common.typed_config import ConfigError, from_mapping, load_yaml_mapping, ranged
 
 KMH_PER_M_S = 3.6
 DEFAULT_SHIFT_MAP_FILE = Path(__file__).resolve().parent / "data" / "shift_map_eline.yaml"

@@ -24,11 +24,11 @@ def test_packaged_file_loads() -> None:
 
 
 @pytest.mark.parametrize("section,key,value,fragment", [
-    ("control", "anti_stall_speed_rad_s", 5.0, "clutch.control.anti_stall_speed_rad_s = 5.0 out of range [30, 120]"),
+    ("control", "anti_stall_speed_rad_s", 5.0, "clutch.control.anti_stall_speed_rad_s: 5.0 is outside the allowed range [30, 120]"),
     ("friction", "faces", 2.5, "clutch.friction.faces: expected an integer"),
     ("actuator", "time_constant_s", "fast", "clutch.actuator.time_constant_s: expected a number"),
     ("control", "creep_enabled", 1, "clutch.control.creep_enabled: expected true/false"),
-    ("touch_point", "gain", 1.5, "clutch.touch_point.gain = 1.5 out of range [0, 1]"),
+    ("touch_point", "gain", 1.5, "clutch.touch_point.gain: 1.5 is outside the allowed range [0, 1]"),
 ])
 def test_bad_value_names_key_and_range(tmp_path: Path, section: str, key: str, value: object, fragment: str) -> None:
     with pytest.raises(ClutchConfigError, match=None) as err:

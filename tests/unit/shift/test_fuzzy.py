@@ -5,7 +5,7 @@ import pytest
 
 from nodes.shift.fuzzy import FuzzyStrategy, Trapezoid, fuzzy_system_from_mapping, load_fuzzy_system
 from nodes.shift.strategy import StrategyInputs
-from nodes.shift.validation import ConfigError
+from nodes.common.typed_config import ConfigError
 
 SYSTEM = load_fuzzy_system()
 STRATEGY = FuzzyStrategy(SYSTEM, 5)

@@ -11,7 +11,7 @@ from nodes.shift.fuzzy import FuzzyStrategy
 from nodes.shift.params import DEFAULT_PARAMS_FILE, load_shift_params
 from nodes.shift.state_machine import ShiftController, ShiftInputs
 from nodes.shift.strategy import ElineStrategy, make_strategy
-from nodes.shift.validation import ConfigError
+from nodes.common.typed_config import ConfigError
 
 
 def write_variant(tmp_path: Path, section: str | None, key: str, value) -> Path:

@@ -1,8 +1,9 @@
-"""Typed, range-checked parameter dataclasses built from YAML mappings.
+"""Typed, range-checked parameter dataclasses built from YAML mappings (shift, driver, clutch).
 
 Every field declares its allowed range (or choices) in its metadata, so a bad value is refused
 with a message naming the file, the dotted key and the allowed range, instead of surfacing later
-as a wrong shift.
+as a wrong shift or a stalled drive-away. Fields without a default must be present. A caller
+with an exception tree of its own passes its error class (it must accept one message).
 """
 from __future__ import annotations
 
@@ -19,6 +20,11 @@ T = TypeVar("T")
 
 class ConfigError(ValueError):
     """A parameter file or mapping is malformed or holds a value outside its allowed range."""
+
+
+def rng(lo: float, hi: float) -> dict[str, tuple[float, float]]:
+    """Field metadata for an allowed closed range ``[lo, hi]``: ``field(metadata=rng(lo, hi))``."""
+    return {"range": (lo, hi)}
 
 
 def ranged(lo: float, hi: float, unit: str = "", **kwargs: Any) -> Any:
@@ -41,52 +47,54 @@ def _describe(field: dataclasses.Field) -> str:
     return "any"
 
 
-def _convert(value: Any, hint: Any, key: str, field: dataclasses.Field) -> Any:
+def _convert(value: Any, hint: Any, key: str, field: dataclasses.Field, error: type[Exception]) -> Any:
     origin = typing.get_origin(hint)
     if dataclasses.is_dataclass(hint):
         if not isinstance(value, Mapping):
-            raise ConfigError(f"{key}: expected a mapping, got {value!r}")
-        return from_mapping(hint, value, key)
+            raise error(f"{key}: expected a mapping, got {value!r}")
+        return from_mapping(hint, value, key, error)
     if origin is tuple:
         item_hint = typing.get_args(hint)[0]
         if not isinstance(value, (list, tuple)) or not value:
-            raise ConfigError(f"{key}: expected a non-empty list, got {value!r} (allowed {_describe(field)})")
-        return tuple(_scalar(v, item_hint, f"{key}[{i}]", field) for i, v in enumerate(value))
-    return _scalar(value, hint, key, field)
+            raise error(f"{key}: expected a non-empty list, got {value!r} (allowed {_describe(field)})")
+        return tuple(_scalar(v, item_hint, f"{key}[{i}]", field, error) for i, v in enumerate(value))
+    return _scalar(value, hint, key, field, error)
 
 
-def _scalar(value: Any, hint: Any, key: str, field: dataclasses.Field) -> Any:
+def _scalar(value: Any, hint: Any, key: str, field: dataclasses.Field, error: type[Exception]) -> Any:
     if hint is bool:
         if not isinstance(value, bool):
-            raise ConfigError(f"{key}: expected true/false, got {value!r}")
+            raise error(f"{key}: expected true/false, got {value!r}")
         return value
     if hint is str:
         if not isinstance(value, str):
-            raise ConfigError(f"{key}: expected a string, got {value!r} (allowed {_describe(field)})")
+            raise error(f"{key}: expected a string, got {value!r} (allowed {_describe(field)})")
         choices = field.metadata.get("choices")
         if choices and value not in choices:
-            raise ConfigError(f"{key}: {value!r} is not allowed (allowed {_describe(field)})")
+            raise error(f"{key}: {value!r} is not allowed (allowed {_describe(field)})")
         return value
     if hint in (int, float):
         if isinstance(value, bool) or not isinstance(value, (int, float)):
-            raise ConfigError(f"{key}: expected a number, got {value!r} (allowed {_describe(field)})")
+            raise error(f"{key}: expected a number, got {value!r} (allowed {_describe(field)})")
         if hint is int and int(value) != value:
-            raise ConfigError(f"{key}: expected an integer, got {value!r} (allowed {_describe(field)})")
+            raise error(f"{key}: expected an integer, got {value!r} (allowed {_describe(field)})")
         number = hint(value)
         lo, hi = field.metadata.get("range", (-math.inf, math.inf))
         if not (math.isfinite(number) and lo <= number <= hi):
-            raise ConfigError(f"{key}: {value!r} is outside the allowed range {_describe(field)}")
+            raise error(f"{key}: {value!r} is outside the allowed range {_describe(field)}")
         return number
-    raise ConfigError(f"{key}: unsupported parameter type {hint!r}")
+    raise error(f"{key}: unsupported parameter type {hint!r}")
 
 
-def from_mapping(cls: type[T], data: Mapping[str, Any], where: str) -> T:
+def from_mapping(cls: type[T], data: Any, where: str, error: type[Exception] = ConfigError) -> T:
     """Build dataclass ``cls`` from ``data``; ``where`` prefixes every error (file or key path)."""
+    if not isinstance(data, Mapping):
+        raise error(f"{where}: expected a mapping, got {type(data).__name__}")
     hints = typing.get_type_hints(cls)
     known = {f.name: f for f in dataclasses.fields(cls)}
     unknown = sorted(set(data) - set(known))
     if unknown:
-        raise ConfigError(f"{where}: unknown key(s) {unknown}; allowed: {sorted(known)}")
+        raise error(f"{where}: unknown key(s) {unknown}; allowed: {sorted(known)}")
     values: dict[str, Any] = {}
     for name, field in known.items():
         key = f"{where}.{name}"
@@ -95,12 +103,14 @@ def from_mapping(cls: type[T], data: Mapping[str, Any], where: str) -> T:
                            or field.default_factory is not dataclasses.MISSING)
             if has_default:
                 continue
-            raise ConfigError(f"{key}: missing (allowed {_describe(field)})")
-        values[name] = _convert(data[name], hints[name], key, field)
+            raise error(f"{key}: missing (allowed {_describe(field)})")
+        values[name] = _convert(data[name], hints[name], key, field, error)
     try:
         return cls(**values)
+    except error:
+        raise
     except (TypeError, ValueError) as exc:
-        raise ConfigError(f"{where}: {exc}") from exc
+        raise error(f"{where}: {exc}") from exc
 
 
 def load_yaml_mapping(path: Path) -> Mapping[str, Any]:
