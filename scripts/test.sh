@@ -3,7 +3,7 @@
 # node processes, setup checks). Extra arguments go to pytest, e.g. scripts/test.sh -m "not slow" -x
 # Then the vcan tier (real SocketCAN: canplayer/candump, TP 2.0, link outage) through
 # scripts/with_vcan.sh: natively where the kernel has vcan, else in a virtme-ng VM that the script
-# installs (apt/pip) and boots (~10 min here). OCTAVIA_VCAN=0 skips it, and says so.
+# installs (apt/pip) and boots (about 3 min here, plus a one-off image build). OCTAVIA_VCAN=0 skips it, and says so.
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 bash "$ROOT/scripts/setup.sh" >&2
