@@ -169,8 +169,13 @@ def _shift_rows(state: State, after_engaged: tuple[tuple[str, State, Phase], ...
 
 
 def _close_rows(state: State) -> list[Transition]:
+    """Closing after a gear change; braking to a stop meanwhile (a downshift into 1st while the car
+    slows down) hands over to drive-away or stopping, as DRIVING would, instead of waiting for a
+    clutch that must not close (found: a 2->1 downshift under braking timed out after 4 s)."""
     return [
         Transition(state, P.CLUTCH_CLOSE, "clutch_is_closed", S.DRIVING, P.NONE, "shift_done"),
+        Transition(state, P.CLUTCH_CLOSE, "below_stop_speed_with_pedal_in_first", S.DRIVE_AWAY, P.NONE),
+        Transition(state, P.CLUTCH_CLOSE, "below_stop_speed", S.STOPPING, P.CLUTCH_OPEN, "aim_first"),
         Transition(state, P.CLUTCH_CLOSE, "timed_out", S.DRIVING, P.NONE, "done_with_fault"),
     ]
 

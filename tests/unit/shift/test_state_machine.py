@@ -192,3 +192,15 @@ def test_every_guard_and_action_has_a_docstring():
 def test_state_machine_document_is_generated_from_the_table():
     assert DEFAULT_OUTPUT.read_text(encoding="utf-8") == document(), \
         "docs/shift_state_machine.md is stale: run python -m nodes.shift.make_state_diagram"
+
+
+def test_braking_to_a_stop_during_a_downshift_stops_instead_of_waiting_for_the_clutch():
+    """A 2->1 downshift under braking: the car falls below the stop speed before the clutch may
+    close; the controller hands over to STOPPING (clutch open, 1st) without a fault."""
+    rig = Rig(wanted=1, gear=2, drivetrain=FakeDrivetrain(close_delay_s=10.0))   # the clutch never closes in time
+    rig.ctrl.last_shift_end_s = -10.0
+    rig.run(0.6, vehicle_speed_m_s=kmh_at(1, 1500) / 3.6, brake_pedal=0.4, accelerator_pedal=0.0)
+    assert ("DOWNSHIFT", "CLUTCH_CLOSE") in rig.sequence()
+    rig.run(1.0, vehicle_speed_m_s=kmh_at(1, 800) / 3.6)                        # below the 850 rpm stop speed
+    assert (rig.out.status.state, rig.out.status.phase) == ("STOPPING", "HOLD")
+    assert rig.out.status.fault == "" and rig.train.gear == 1 and rig.out.status.request_clutch_open
