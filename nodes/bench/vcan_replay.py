@@ -20,7 +20,9 @@ import subprocess
 import sys
 import tempfile
 import time
+from contextlib import contextmanager
 from pathlib import Path
+from typing import Iterator
 
 import can
 
@@ -56,26 +58,35 @@ def _fence(bus: can.BusABC, out: Path, tag: int, timeout_s: float = 60.0) -> Non
     raise RuntimeError(f"candump did not record the marker frame {tag} within {timeout_s:.0f} s")
 
 
-def _record(player: list[str], out: Path, timeout_s: float) -> None:
-    """Run ``player`` while candump records vcan0 into ``out`` (candump started and ended by PID)."""
+@contextmanager
+def candump_recording(out: Path, candump: str = "candump") -> Iterator[None]:
+    """``candump -L`` of vcan0 into ``out`` while the block runs; started and ended by PID.
+
+    -r: a 4 MiB socket buffer, so candump does not drop frames when the (emulated) CPU stalls;
+    stdbuf -oL: line-buffered, so a reader of the growing file sees every complete line.
+    """
     with out.open("wb") as sink:
-        # stdbuf -oL: candump's stdio would hold the fence markers in a 4 KiB buffer of a file
-        candump = subprocess.Popen(["stdbuf", "-oL", "candump", "-L", "-r", str(4 << 20), "vcan0"], stdout=sink,
+        process = subprocess.Popen(["stdbuf", "-oL", candump, "-L", "-r", str(4 << 20), "vcan0"], stdout=sink,
                                    stderr=subprocess.PIPE, start_new_session=True)
     try:
-        with can.Bus(interface="socketcan", channel="vcan0") as bus:
-            _fence(bus, out, 1)
-            result = subprocess.run(player, capture_output=True, text=True, timeout=timeout_s, cwd=ROOT)
-            if result.returncode != 0:
-                raise RuntimeError(f"{player[0]} exited {result.returncode}: {result.stderr[-2000:]}")
-            _fence(bus, out, 2)
+        yield
     finally:
-        os.kill(candump.pid, signal.SIGINT)
+        os.kill(process.pid, signal.SIGINT)
         try:
-            candump.wait(timeout=10)
+            process.wait(timeout=20)
         except subprocess.TimeoutExpired:
-            os.kill(candump.pid, signal.SIGKILL)
-            candump.wait()
+            os.kill(process.pid, signal.SIGKILL)
+            process.wait()
+
+
+def _record(player: list[str], out: Path, timeout_s: float) -> None:
+    """Run ``player`` while candump records vcan0 into ``out``, fenced by marker frames."""
+    with candump_recording(out), can.Bus(interface="socketcan", channel="vcan0") as bus:
+        _fence(bus, out, 1)
+        result = subprocess.run(player, capture_output=True, text=True, timeout=timeout_s, cwd=ROOT)
+        if result.returncode != 0:
+            raise RuntimeError(f"{player[0]} exited {result.returncode}: {result.stderr[-2000:]}")
+        _fence(bus, out, 2)
 
 
 def _compare(log: list[tuple[int, bool, bytes, int]], recorded: list[tuple[int, bool, bytes, int]],

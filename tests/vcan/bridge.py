@@ -46,6 +46,21 @@ def start_bridge(procs: Any, probe: Any, diagnostics: list[Any], **params: objec
     probe.wait_for(up, START_TIMEOUT_S, "the bridge's /diagnostics with bus state up")
 
 
+def start_bridge_fed_by_plant(procs: Any, probe: Any, **params: object) -> list[Any]:
+    """A constant plant state on /plant/state at 20 Hz, the probe started, the bridge up on vcan0;
+    returns the /diagnostics bucket. Subscribe anything else on ``probe`` before calling this."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from octavia_hil_interfaces.msg import PlantState
+
+    diagnostics = probe.subscribe(DiagnosticArray, "/diagnostics")
+    state_pub = probe.publisher(PlantState, "/plant/state")
+    state = plant_state_msg()
+    probe.every(0.05, lambda: state_pub.publish(state))
+    probe.start()
+    start_bridge(procs, probe, diagnostics, **params)
+    return diagnostics
+
+
 def latest(diagnostics: list[Any], name: str) -> dict[str, str]:
     for array in reversed(diagnostics):
         values = status_values(array, name)

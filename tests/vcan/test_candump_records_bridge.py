@@ -4,9 +4,7 @@ from __future__ import annotations
 
 import math
 import os
-import signal
 import statistics
-import subprocess
 from pathlib import Path
 
 import pytest
@@ -54,35 +52,15 @@ def _expected() -> dict[str, dict[str, float]]:
 
 
 def test_candump_log_of_the_bridge_matches_the_plant_state(procs, probe, can_utils, tmp_path: Path):
-    from diagnostic_msgs.msg import DiagnosticArray
-    from octavia_hil_interfaces.msg import PlantState
-
     from can_bridge.dbc_codec import DbcCodec
-    from tests.vcan.bridge import latest, plant_state_msg, start_bridge
+    from nodes.bench.vcan_replay import candump_recording
+    from tests.vcan.bridge import latest, start_bridge_fed_by_plant
 
     codec = DbcCodec()
     log = tmp_path / "bridge.log"
-    with log.open("wb") as out:
-        # -r: a 4 MiB socket buffer, so candump itself does not drop frames when the (emulated) CPU stalls
-        candump = subprocess.Popen([can_utils["candump"], "-L", "-r", str(4 << 20), "vcan0"], stdout=out,
-                                   stderr=subprocess.PIPE,
-                                   start_new_session=True)
-    try:
-        diagnostics = probe.subscribe(DiagnosticArray, "/diagnostics")
-        state_pub = probe.publisher(PlantState, "/plant/state")
-        state = plant_state_msg()
-        probe.every(0.05, lambda: state_pub.publish(state))
-        probe.start()
-        start_bridge(procs, probe, diagnostics)
-
+    with candump_recording(log, can_utils["candump"]):
+        diagnostics = start_bridge_fed_by_plant(procs, probe)
         probe.wait_for(lambda: _motor_1_span_s(log) >= RECORD_S, 120, f"{RECORD_S} s of Motor_1 in the candump log")
-    finally:
-        os.kill(candump.pid, signal.SIGINT)
-        try:
-            candump.wait(timeout=20)
-        except subprocess.TimeoutExpired:
-            os.kill(candump.pid, signal.SIGKILL)
-            candump.wait()
     frames = read_log(log)
     expected = _expected()
     by_name: dict[str, list] = {}

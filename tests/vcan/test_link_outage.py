@@ -28,20 +28,14 @@ def _bridge_frames_seen(bus: can.BusABC, wanted: int = 0x4A0) -> bool:
 
 
 def test_bridge_survives_vcan0_down_up_and_loses_nothing_after(procs, probe, ip_link):
-    from diagnostic_msgs.msg import DiagnosticArray
-    from octavia_hil_interfaces.msg import MeasuredVehicleData, PlantState
+    from octavia_hil_interfaces.msg import MeasuredVehicleData
 
     from can_bridge.dbc_codec import DbcCodec
-    from tests.vcan.bridge import latest, plant_state_msg, start_bridge
+    from tests.vcan.bridge import latest, start_bridge_fed_by_plant
 
     codec = DbcCodec()
     measured = probe.subscribe(MeasuredVehicleData, "/can/measured")
-    diagnostics = probe.subscribe(DiagnosticArray, "/diagnostics")
-    state_pub = probe.publisher(PlantState, "/plant/state")
-    state = plant_state_msg()
-    probe.every(0.05, lambda: state_pub.publish(state))
-    probe.start()
-    start_bridge(procs, probe, diagnostics)
+    diagnostics = start_bridge_fed_by_plant(procs, probe)
     with can.Bus(interface="socketcan", channel="vcan0") as bus:
         probe.wait_for(lambda: _bridge_frames_seen(bus), 60, "the bridge broadcasting on vcan0")
     before = latest(diagnostics, "can_bridge: bus")

@@ -14,20 +14,12 @@ pytestmark = [pytest.mark.vcan, pytest.mark.graph]
 
 
 def test_measuring_blocks_over_vcan_match_the_plant_state(procs, probe, tmp_path: Path):
-    from diagnostic_msgs.msg import DiagnosticArray
-    from octavia_hil_interfaces.msg import PlantState
-
     from can_bridge import measuring_blocks
     from can_bridge.vcds_csv import read_vcds_csv
     from can_bridge.vcds_logger import connect_with_retry, read_group
-    from tests.vcan.bridge import ENGINE_RPM, WHEEL_KM_H, latest, plant_state_msg, start_bridge
+    from tests.vcan.bridge import ENGINE_RPM, WHEEL_KM_H, latest, start_bridge_fed_by_plant
 
-    diagnostics = probe.subscribe(DiagnosticArray, "/diagnostics")
-    state_pub = probe.publisher(PlantState, "/plant/state")
-    state = plant_state_msg()
-    probe.every(0.05, lambda: state_pub.publish(state))
-    probe.start()
-    start_bridge(procs, probe, diagnostics)
+    diagnostics = start_bridge_fed_by_plant(procs, probe)
 
     # The plant state has reached the bridge once its broadcast carries it (measuring blocks use the same state).
     with can.Bus(interface="socketcan", channel="vcan0") as bus:
