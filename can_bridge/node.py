@@ -33,7 +33,7 @@ from can_bridge.health import BusSupervisor, HealthInputs, health_report  # noqa
 from can_bridge.kernel_cyclic import KernelCyclic  # noqa: E402
 from nodes.common.convert import dataclass_from_msg, fill_msg, ns_to_stamp  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
-from nodes.common.ros_main import run_node  # noqa: E402
+from nodes.common.ros_main import NodeSpec, run_node  # noqa: E402
 from nodes.plant.node import COMMAND_QOS  # noqa: E402
 from nodes.plant.state import PlantState  # noqa: E402
 
@@ -168,8 +168,11 @@ def _exit(node: Any) -> None:
     node.shutdown()
 
 
+SPEC = NodeSpec("can_bridge", CanBridgeNode, (NodeParamError, CanBridgeError), on_exit=_exit)
+
+
 def main(args: list[str] | None = None) -> None:
-    run_node("can_bridge", CanBridgeNode, (NodeParamError, CanBridgeError), args, on_exit=_exit)
+    run_node(SPEC, args)
 
 
 if __name__ == "__main__":

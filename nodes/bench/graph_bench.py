@@ -1,5 +1,7 @@
 """bench.sh graph: the whole graph (plant, clutch, shift, driver, monitor, CAN bridge on the
-embedded bus) in real-time mode, as in HIL use.
+embedded bus) in real-time mode, as in HIL use: once with every node its own process, once with
+the control loop (plant, shift, clutch, driver) composed in one process (``--compose``), the
+monitor and CAN bridge still apart (OCTAVIA_BENCH_GRAPH_LAYOUTS picks).
 
 Figures (issue 8): plant physics-step and 100 Hz publish period jitter (p50/p99/max), skipped
 cycles (overruns) and deadline misses over the run; closed-loop latency, from a plant state's
@@ -36,21 +38,22 @@ def _scenario(path: Path, duration_s: float) -> Path:
     return path
 
 
-def _run_graph(out_dir: Path, scenario: Path, clock_mode: str, extra: list[str]) -> tuple[float, Path]:
-    run_dir = out_dir / f"run_{clock_mode}"
+def _run_graph(out_dir: Path, scenario: Path, clock_mode: str, extra: list[str], tag: str = "") -> tuple[float, Path]:
+    name = f"{clock_mode}_{tag}" if tag else clock_mode
+    run_dir = out_dir / f"run_{name}"
     env = dict(os.environ, ROS_DOMAIN_ID=os.environ.get("OCTAVIA_BENCH_DOMAIN", str(150 + os.getpid() % 50)))
     started = time.monotonic()
     result = subprocess.run([sys.executable, "-m", "nodes.launch.run_hil", "--scenario", str(scenario),
                              "--clock-mode", clock_mode, "--run-dir", str(run_dir), "--no-plots", *extra],
                             cwd=ROOT, env=env, capture_output=True, text=True, timeout=3600)
     wall_s = time.monotonic() - started
-    (out_dir / f"run_hil_{clock_mode}.log").write_text(result.stdout + result.stderr, encoding="utf-8")
+    (out_dir / f"run_hil_{name}.log").write_text(result.stdout + result.stderr, encoding="utf-8")
     if result.returncode != 0:
-        raise RuntimeError(f"run_hil ({clock_mode}) failed with {result.returncode}; see {out_dir}/run_hil_{clock_mode}.log")
+        raise RuntimeError(f"run_hil ({name}) failed with {result.returncode}; see {out_dir}/run_hil_{name}.log")
     return wall_s, run_dir
 
 
-def _histograms(out_dir: Path, timing: dict) -> Path:
+def _histograms(out_dir: Path, timing: dict, layout: str) -> Path:
     import matplotlib
 
     matplotlib.use("Agg")
@@ -72,23 +75,27 @@ def _histograms(out_dir: Path, timing: dict) -> Path:
     axes[2].legend()
     for ax in axes:
         ax.grid(True, alpha=0.3)
+    fig.suptitle(f"real-time graph, a process per node" if layout == "separate" else "real-time graph, control loop composed")
     fig.tight_layout()
-    path = out_dir / "graph_timing_histograms.png"
+    path = out_dir / f"graph_timing_histograms_{layout}.png"
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
 
 
-def run(out_dir: Path) -> list[Metric]:
-    out_dir.mkdir(parents=True, exist_ok=True)
-    duration_s = seconds(60.0, 12.0)
-    scenario = _scenario(out_dir / "bench_scenario.yaml", duration_s)
-    stats_file = out_dir / "plant_timing.json"
+COMPOSED = "plant,shift,clutch,driver"   # the control loop in one process (nodes/launch/container.py)
+
+
+def _realtime_metrics(out_dir: Path, scenario: Path, layout: str, duration_s: float) -> list[Metric]:
+    """One 60 s real-time run; ``layout`` 'separate' (a process per node) or 'composed'."""
+    stats_file = out_dir / f"plant_timing_{layout}.json"
     # OCTAVIA_BENCH_GRAPH_SET="plant.rt_spin_s=0 ...": node parameters to try in the real-time run
     overrides = [arg for item in os.environ.get("OCTAVIA_BENCH_GRAPH_SET", "").split() for arg in ("--set", item)]
-    _run_graph(out_dir, scenario, "realtime", ["--set", f"plant.timing_stats_file={stats_file}", *overrides])
+    compose = ["--compose", COMPOSED] if layout == "composed" else []
+    _run_graph(out_dir, scenario, "realtime", ["--set", f"plant.timing_stats_file={stats_file}", *compose, *overrides],
+               tag=layout)
     timing = json.loads(stats_file.read_text())
-    s = "graph"
+    s = "graph" if layout == "separate" else "graph_composed"
     metrics = [
         report(s, "realtime_run_duration", duration_s, "s"),
         check(s, "publish_100hz_jitter_p99", timing["publish_period_jitter_p99_ms"], "ms", le=1.0),
@@ -112,12 +119,22 @@ def run(out_dir: Path) -> list[Metric]:
                                                                               float("nan")), "ms"),
         ]
     shift_receipt = timing["receipt_latency_ms"]["shift"]   # issue 4: plant state -> the gear command it causes
-    metrics += [report("shift", "state_to_gear_command_p50", percentile(shift_receipt, 50), "ms"),
-                check("shift", "state_to_gear_command_p99", percentile(shift_receipt, 99), "ms", le=2.0),
-                report("shift", "state_to_gear_command_max", max(shift_receipt, default=float("nan")), "ms"),
-                report("shift", "state_to_gear_command_events", len(shift_receipt), "events")]
-    _histograms(out_dir, timing)
+    s4 = "shift" if layout == "separate" else "shift_composed"
+    metrics += [report(s4, "state_to_gear_command_p50", percentile(shift_receipt, 50), "ms"),
+                check(s4, "state_to_gear_command_p99", percentile(shift_receipt, 99), "ms", le=2.0),
+                report(s4, "state_to_gear_command_max", max(shift_receipt, default=float("nan")), "ms"),
+                report(s4, "state_to_gear_command_events", len(shift_receipt), "events")]
+    _histograms(out_dir, timing, layout)
+    return metrics
+
+
+def run(out_dir: Path) -> list[Metric]:
+    out_dir.mkdir(parents=True, exist_ok=True)
+    duration_s = seconds(60.0, 12.0)
+    scenario = _scenario(out_dir / "bench_scenario.yaml", duration_s)
+    layouts = os.environ.get("OCTAVIA_BENCH_GRAPH_LAYOUTS", "separate composed").split()
+    metrics = [m for layout in layouts for m in _realtime_metrics(out_dir, scenario, layout, duration_s)]
     # Reference: how fast the same graph steps in lockstep (sim s per wall s, start-up included).
     wall_s, _ = _run_graph(out_dir, _scenario(out_dir / "bench_lockstep.yaml", seconds(30.0, 8.0)), "lockstep", [])
-    metrics.append(report(s, "lockstep_speed_incl_startup", seconds(30.0, 8.0) / wall_s, "sim s / wall s"))
+    metrics.append(report("graph", "lockstep_speed_incl_startup", seconds(30.0, 8.0) / wall_s, "sim s / wall s"))
     return metrics

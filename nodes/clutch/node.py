@@ -17,7 +17,7 @@ from nodes.clutch.params import DEFAULT_PARAMS_PATH, load_params  # noqa: E402
 from nodes.clutch.regulation import DEFAULT_TABLE_PATH, RegulationTable  # noqa: E402
 from nodes.common.controller_node import ControllerNode  # noqa: E402
 from nodes.common.convert import fill_msg  # noqa: E402
-from nodes.common.ros_main import run_node  # noqa: E402
+from nodes.common.ros_main import NodeSpec, run_node  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 
 
@@ -47,8 +47,11 @@ class ClutchNode(ControllerNode):
         return fill_msg(ClutchCommand(), out), fill_msg(ClutchStatus(), out)
 
 
+SPEC = NodeSpec("clutch", ClutchNode, (NodeParamError, ValueError))
+
+
 def main(args: list[str] | None = None) -> None:
-    run_node("clutch", ClutchNode, (NodeParamError, ValueError), args)
+    run_node(SPEC, args)
 
 
 if __name__ == "__main__":

@@ -32,8 +32,17 @@ class RealtimeRequest:
     cpu_dma_latency_us: int = 0             # PM QoS request held for the process's life; -1 = none
 
 
+_APPLIED: list[RealtimeRequest] = []   # the request this process runs with (one per process)
+
+
 def apply_realtime(request: RealtimeRequest) -> list[str]:
-    """Apply what the OS permits; one human-readable line per item."""
+    """Apply what the OS permits; one human-readable line per item.
+
+    Once per process: in a composed process (nodes/launch/container.py) the first node's
+    settings hold; a later node's request must not, e.g., lower the plant loop's FIFO priority."""
+    if _APPLIED:
+        return [f"real-time settings already applied in this process (SCHED_FIFO {_APPLIED[0].fifo_priority}): kept"]
+    _APPLIED.append(request)
     notes = []
     if request.fifo_priority > 0:
         try:

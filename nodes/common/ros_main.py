@@ -1,46 +1,79 @@
 """The one main() every node uses: init, spin, clean shutdown on Ctrl-C/SIGTERM, exit codes.
 
-Exit 0 on a normal stop, 2 on a configuration error (message names the parameter), and a
-traceback + 1 for anything unexpected while the graph is still running.
+A process runs one node (``python -m nodes.plant.node``) or several composed in one executor
+(``nodes/launch/container.py``, ROS 2 composition for rclpy): each node module describes itself
+with a :class:`NodeSpec`. Exit 0 on a normal stop, 2 on a configuration error (the message names
+the node and the parameter), and a traceback + 1 for anything unexpected while the graph runs.
 """
 from __future__ import annotations
 
 import os
 import sys
-from typing import Any, Callable
+from dataclasses import dataclass
+from typing import Any, Callable, Sequence
 
 import rclpy
 from rclpy.executors import ExternalShutdownException
 
 
 def make_executor() -> Any:
-    """The classic SingleThreadedExecutor; OCTAVIA_EXECUTOR=events tries rclpy's experimental
-    EventsExecutor (far less overhead per callback, but seen here not to react to SIGINT, so it is
-    not the default)."""
-    if os.environ.get("OCTAVIA_EXECUTOR", "single") != "events":
+    """nodes/common/lean_executor.LeanExecutor (the default: a cached wait set, callbacks called
+    in place); OCTAVIA_EXECUTOR=single gives rclpy's SingleThreadedExecutor, =events its
+    experimental EventsExecutor (seen here to spin a core and ignore SIGINT/SIGTERM)."""
+    choice = os.environ.get("OCTAVIA_EXECUTOR", "lean")
+    if choice == "single":
         from rclpy.executors import SingleThreadedExecutor
         return SingleThreadedExecutor()
-    from rclpy.experimental import EventsExecutor
-    return EventsExecutor()
+    if choice == "events":
+        from rclpy.experimental import EventsExecutor
+        return EventsExecutor()
+    if choice != "lean":
+        raise ValueError(f"OCTAVIA_EXECUTOR={choice!r}: expected lean, single or events")
+    from nodes.common.lean_executor import LeanExecutor
+    return LeanExecutor()
 
 
 class NodeFinished(Exception):
     """Raised inside a callback to leave spin() normally (e.g. the scenario has ended)."""
 
 
-def run_node(name: str, factory: Callable[[], Any], config_errors: tuple[type[BaseException], ...] = (),
-             args: list[str] | None = None, on_exit: Callable[[Any], None] | None = None) -> None:
+@dataclass(frozen=True)
+class NodeSpec:
+    """How to build one node and end it: what its module's main() and a container need."""
+
+    name: str
+    factory: Callable[[], Any]
+    config_errors: tuple[type[BaseException], ...] = ()
+    on_exit: Callable[[Any], None] | None = None
+
+
+def run_node(spec: NodeSpec, args: list[str] | None = None) -> None:
+    run_nodes([spec], args)
+
+
+def run_nodes(specs: Sequence[NodeSpec], args: list[str] | None = None) -> None:
+    """Build the nodes in order, spin them in one executor, end them in reverse order.
+
+    A NodeFinished from any node ends the whole process normally (exit 0)."""
     rclpy.init(args=args)
-    node = None
+    nodes: list[tuple[NodeSpec, Any]] = []
     code = 0
+    config_errors = tuple({e for spec in specs for e in spec.config_errors})
+    building = ""
     try:
-        node = factory()
-        rclpy.spin(node, executor=make_executor())
+        executor = make_executor()
+        for spec in specs:
+            building = spec.name
+            node = spec.factory()
+            nodes.append((spec, node))
+            executor.add_node(node)
+        building = ""
+        executor.spin()
     except NodeFinished as done:
-        if node is not None and str(done):
-            node.get_logger().info(str(done))
+        if nodes and str(done):
+            nodes[-1][1].get_logger().info(str(done))
     except config_errors as error:
-        print(f"{name}: configuration error: {error}", file=sys.stderr)
+        print(f"{building or specs[0].name}: configuration error: {error}", file=sys.stderr)
         code = 2
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
@@ -48,9 +81,9 @@ def run_node(name: str, factory: Callable[[], Any], config_errors: tuple[type[Ba
         if rclpy.ok():          # a real failure, not a take() interrupted by the shutdown signal
             raise
     finally:
-        if node is not None:
-            if on_exit is not None:
-                on_exit(node)
+        for spec, node in reversed(nodes):
+            if spec.on_exit is not None:
+                spec.on_exit(node)
             node.destroy_node()
         if rclpy.ok():
             rclpy.shutdown()

@@ -16,7 +16,7 @@ from rclpy.node import Node  # noqa: E402
 from octavia_hil_interfaces.msg import DriverInput, PlantState as PlantStateMsg  # noqa: E402
 
 from nodes.common.convert import ns_to_stamp, stamp_to_ns  # noqa: E402
-from nodes.common.ros_main import NodeFinished, run_node  # noqa: E402
+from nodes.common.ros_main import NodeFinished, NodeSpec, run_node  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 from nodes.driver.player import ScenarioPlayer  # noqa: E402
 from nodes.driver.scenario import ScenarioError, load_scenario  # noqa: E402
@@ -81,8 +81,11 @@ class DriverNode(Node):
         self.pub.publish(msg)
 
 
+SPEC = NodeSpec("driver", DriverNode, (NodeParamError, ScenarioError))
+
+
 def main(args: list[str] | None = None) -> None:
-    run_node("driver", DriverNode, (NodeParamError, ScenarioError), args)
+    run_node(SPEC, args)
 
 
 if __name__ == "__main__":

@@ -2,8 +2,10 @@
 
     scripts/run_hil.sh [--scenario default|short|FILE] [--clock-mode lockstep|realtime] [--run-dir DIR]
 
-Each node is its own process (nodes/launch/supervisor.py). The CAN side uses socketcan vcan0
-when the host has it, otherwise the embedded default bus (python-can-remote on 127.0.0.1).
+Each node is its own process (nodes/launch/supervisor.py), or, with ``--compose plant,shift,clutch,driver``,
+the named nodes share one process and executor (nodes/launch/container.py). The CAN side uses
+socketcan vcan0 when the host has it, otherwise the embedded default bus (python-can-remote on
+127.0.0.1).
 """
 from __future__ import annotations
 
@@ -52,6 +54,8 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     parser.add_argument("-i", "--interface", help="python-can interface for the CAN bridge (default: vcan0 or embedded)")
     parser.add_argument("-c", "--channel", help="python-can channel for the CAN bridge")
     parser.add_argument("--no-plots", action="store_true", help="skip the PNG plots")
+    parser.add_argument("--compose", default="", metavar="NODE,NODE,...",
+                        help="run these nodes in one process (ROS 2 composition), e.g. plant,shift,clutch,driver")
     parser.add_argument("--set", action="append", default=[], metavar="NODE.PARAM=VALUE",
                         help="override a node parameter, e.g. --set plant.lockstep_timeout_s=5 (YAML value)")
     return parser.parse_args(argv)
@@ -112,6 +116,26 @@ def write_params(run_dir: Path, args: argparse.Namespace, nodes: dict[str, str],
     return path
 
 
+CONTAINER = "container"
+
+
+def processes(nodes: dict[str, str], compose: str) -> dict[str, tuple[list[str], bool]]:
+    """child name -> (python -m arguments, exit expected?): a process per node, or per container.
+
+    The container takes the place of its first node in the start order."""
+    composed = [n for n in compose.split(",") if n]
+    unknown = [n for n in composed if n not in nodes]
+    if unknown:
+        raise ValueError(f"--compose {compose!r}: {', '.join(unknown)} not in this graph ({', '.join(nodes)})")
+    out: dict[str, tuple[list[str], bool]] = {}
+    for name, module in nodes.items():
+        if name not in composed:
+            out[name] = (["-m", module], name == "driver")
+        elif CONTAINER not in out:
+            out[CONTAINER] = (["-m", "nodes.launch.container", ",".join(composed)], "driver" in composed)
+    return out
+
+
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     discovery = apply_process_defaults()
@@ -130,7 +154,8 @@ def main(argv: list[str] | None = None) -> int:
     nodes = available_nodes()
     print(f"run_hil: scenario '{scenario.name}' ({scenario.duration_s:.0f} s simulated), {args.clock_mode} clock, "
           f"ROS_DOMAIN_ID={env.get('ROS_DOMAIN_ID', '0')}, discovery {discovery}")
-    print(f"run_hil: nodes {', '.join(nodes)}; output in {run_dir}")
+    print(f"run_hil: nodes {', '.join(nodes)}{f' ({args.compose} in one process)' if args.compose else ''}; "
+          f"output in {run_dir}")
 
     interrupted = False   # Ctrl-C / SIGTERM from the user
     finished = False
@@ -145,9 +170,9 @@ def main(argv: list[str] | None = None) -> int:
     try:
         can = choose_can(args, supervisor, run_dir, python) if "can_bridge" in nodes else None
         params_file = write_params(run_dir, args, nodes, can)
-        for name, module in nodes.items():
-            supervisor.start(name, [python, "-m", module, "--ros-args", "--params-file", str(params_file)],
-                             run_dir / "logs" / f"{name}.log", expected_exit=(name == "driver"))
+        for name, (module_args, expected_exit) in processes(nodes, args.compose).items():
+            supervisor.start(name, [python, *module_args, "--ros-args", "--params-file", str(params_file)],
+                             run_dir / "logs" / f"{name}.log", expected_exit=expected_exit)
         limit_s = args.timeout_s or 3 * scenario.duration_s + 120
         start = time.monotonic()
         while not interrupted:
@@ -169,7 +194,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"run_hil: {error}", file=sys.stderr)
         failure = "startup"
     finally:
-        order = ["driver", "shift", "clutch", "plant", "can_bridge", "monitor", "can_bus"]
+        order = ["driver", CONTAINER, "shift", "clutch", "plant", "can_bridge", "monitor", "can_bus"]
         supervisor.stop_all(order, last=("can_bus",))
 
     if failure not in (None, "timeout", "startup"):

@@ -25,7 +25,7 @@ from octavia_hil_interfaces.msg import (ClutchCommand, ClutchStatus, DriverInput
 
 from nodes.common.convert import stamp_to_ns  # noqa: E402
 from nodes.common.mcap_recorder import McapRecorder  # noqa: E402
-from nodes.common.ros_main import run_node  # noqa: E402
+from nodes.common.ros_main import NodeSpec, run_node  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 from nodes.monitor.summary import RunSummary  # noqa: E402
 
@@ -114,8 +114,11 @@ class MonitorNode(Node):
         (self.run_dir / "summary.json").write_text(json.dumps(data, indent=2), encoding="utf-8")
 
 
+SPEC = NodeSpec("monitor", MonitorNode, (NodeParamError,), on_exit=lambda node: node.finish())
+
+
 def main(args: list[str] | None = None) -> None:
-    run_node("monitor", MonitorNode, (NodeParamError,), args, on_exit=lambda node: node.finish())
+    run_node(SPEC, args)
 
 
 if __name__ == "__main__":

@@ -29,7 +29,7 @@ from octavia_hil_interfaces.msg import ClutchCommand, DriverInput, GearCommand, 
 from nodes.common.convert import fill_msg, finite_numbers, ns_to_stamp, stamp_to_ns  # noqa: E402
 from nodes.common.lockstep import LockstepGate  # noqa: E402
 from nodes.common.realtime import LoopStats, PacedLoop, RealtimeRequest, apply_realtime, percentile  # noqa: E402
-from nodes.common.ros_main import run_node  # noqa: E402
+from nodes.common.ros_main import NodeSpec, run_node  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 from nodes.plant.model import PlantModel  # noqa: E402
 from nodes.plant.params import ParameterError, load_params  # noqa: E402
@@ -384,8 +384,11 @@ class PlantNode(Node):
         self.diag_pub.publish(array)
 
 
+SPEC = NodeSpec("plant", PlantNode, (NodeParamError, ParameterError), on_exit=lambda node: node.finish())
+
+
 def main(args: list[str] | None = None) -> None:
-    run_node("plant", PlantNode, (NodeParamError, ParameterError), args, on_exit=lambda node: node.finish())
+    run_node(SPEC, args)
 
 
 if __name__ == "__main__":

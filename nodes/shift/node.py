@@ -15,7 +15,7 @@ from octavia_hil_interfaces.msg import (ClutchStatus, DriverInput, GearCommand, 
 
 from nodes.common.controller_node import ControllerNode  # noqa: E402
 from nodes.common.convert import fill_msg  # noqa: E402
-from nodes.common.ros_main import run_node  # noqa: E402
+from nodes.common.ros_main import NodeSpec, run_node  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 from nodes.shift.params import DEFAULT_PARAMS_FILE, load_shift_params  # noqa: E402
 from nodes.shift.state_machine import ShiftController, ShiftInputs  # noqa: E402
@@ -72,8 +72,11 @@ class ShiftNode(ControllerNode):
         return command, fill_msg(ShiftStatus(), out.status)
 
 
+SPEC = NodeSpec("shift", ShiftNode, (NodeParamError, ValueError))
+
+
 def main(args: list[str] | None = None) -> None:
-    run_node("shift", ShiftNode, (NodeParamError, ValueError), args)
+    run_node(SPEC, args)
 
 
 if __name__ == "__main__":

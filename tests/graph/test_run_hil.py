@@ -54,6 +54,29 @@ def test_short_scenario_runs_to_its_summary(procs, tmp_path):
     assert not descendants_alive(run_dir), descendants_alive(run_dir)
 
 
+def test_composed_nodes_give_the_lockstep_result_of_separate_processes(procs, tmp_path):
+    """--compose runs plant, shift, clutch and driver in one process (nodes/launch/container.py);
+    in lockstep the simulated run must be the same, number for number."""
+    runs = {}
+    for label, extra in (("separate", ()), ("composed", ("--compose", "plant,shift,clutch,driver"))):
+        run_dir = tmp_path / label
+        proc = start_run(procs, run_dir, "--scenario", "short", *extra)
+        assert proc.wait(timeout=600) == 0, procs.log("run_hil")
+        runs[label] = json.loads((run_dir / "summary.json").read_text())
+    logs = sorted(p.name for p in (tmp_path / "composed" / "logs").glob("*.log"))
+    assert "container.log" in logs and "plant.log" not in logs and "shift.log" not in logs, logs
+    for key in ("distance_m", "max_speed_km_h", "fuel_used_g", "shift_count", "gears_used", "clutch_slip_energy_j",
+                "max_engine_speed_rpm", "max_abs_jerk_m_s3", "engine_stalled", "final_gear"):
+        assert runs["composed"][key] == pytest.approx(runs["separate"][key], rel=1e-9), key
+    assert runs["composed"]["shift_count"] >= 1
+
+
+def test_compose_names_an_unknown_node(procs, tmp_path):
+    proc = start_run(procs, tmp_path / "run", "--scenario", "short", "--compose", "plant,gearbox")
+    assert proc.wait(timeout=120) == 1
+    assert "--compose 'plant,gearbox': gearbox not in this graph" in procs.log("run_hil")
+
+
 def test_ctrl_c_stops_every_node_cleanly(procs, tmp_path):
     run_dir = tmp_path / "run"
     proc = start_run(procs, run_dir, "--scenario", "default")

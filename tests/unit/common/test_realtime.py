@@ -97,3 +97,26 @@ def test_pm_qos_request_is_written_and_held_or_refused_by_name(tmp_path) -> None
     os.close(realtime._PM_QOS_FDS.pop())
     refused = realtime._hold_cpu_dma_latency(0, str(tmp_path / "missing" / "cpu_dma_latency"))
     assert "NOT permitted" in refused and "cpu_dma_latency" in refused
+
+
+def test_a_second_node_in_the_same_process_keeps_the_first_nodes_settings() -> None:
+    """Composed nodes (nodes/launch/container.py): the controllers' lower FIFO priority must not
+    demote the plant loop's thread. Child process: the test runner never becomes real-time."""
+    import subprocess
+    import sys
+    import textwrap
+    from pathlib import Path
+
+    code = textwrap.dedent("""
+        import os
+        from nodes.common.realtime import RealtimeRequest, apply_realtime
+        first = apply_realtime(RealtimeRequest(fifo_priority=5, lock_memory=False, freeze_gc=False, cpu_dma_latency_us=-1))
+        second = apply_realtime(RealtimeRequest(fifo_priority=3, lock_memory=False, freeze_gc=False, cpu_dma_latency_us=-1))
+        print(second[0])
+        print(os.sched_getparam(0).sched_priority if "granted" in first[0] else "refused")
+    """)
+    repo = Path(__file__).resolve().parents[3]
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True,
+                         cwd=repo).stdout.strip().splitlines()
+    assert out[0] == "real-time settings already applied in this process (SCHED_FIFO 5): kept"
+    assert out[1] in ("5", "refused")
