@@ -92,8 +92,10 @@ def _realtime_metrics(out_dir: Path, scenario: Path, layout: str, duration_s: fl
     # OCTAVIA_BENCH_GRAPH_SET="plant.rt_spin_s=0 ...": node parameters to try in the real-time run
     overrides = [arg for item in os.environ.get("OCTAVIA_BENCH_GRAPH_SET", "").split() for arg in ("--set", item)]
     compose = ["--compose", COMPOSED] if layout == "composed" else []
-    _run_graph(out_dir, scenario, "realtime", ["--set", f"plant.timing_stats_file={stats_file}", *compose, *overrides],
-               tag=layout)
+    node_files = {name: out_dir / f"{name}_timing_{layout}.json" for name in ("clutch", "shift")}
+    node_sets = [arg for name, path in node_files.items() for arg in ("--set", f"{name}.timing_stats_file={path}")]
+    _run_graph(out_dir, scenario, "realtime", ["--set", f"plant.timing_stats_file={stats_file}", *node_sets, *compose,
+                                               *overrides], tag=layout)
     timing = json.loads(stats_file.read_text())
     s = "graph" if layout == "separate" else "graph_composed"
     metrics = [
@@ -124,6 +126,13 @@ def _realtime_metrics(out_dir: Path, scenario: Path, layout: str, duration_s: fl
                 check(s4, "state_to_gear_command_p99", percentile(shift_receipt, 99), "ms", le=2.0),
                 report(s4, "state_to_gear_command_max", max(shift_receipt, default=float("nan")), "ms"),
                 report(s4, "state_to_gear_command_events", len(shift_receipt), "events")]
+    for name, path in node_files.items():      # where the time goes: to the controller, inside it
+        inside = json.loads(path.read_text())
+        for key, label in (("state_age_ms", "state_age_on_arrival"), ("callback_ms", "callback_duration")):
+            values = inside[key]
+            metrics += [report(s, f"{name}_{label}_p50", percentile(values, 50), "ms"),
+                        report(s, f"{name}_{label}_p99", percentile(values, 99), "ms"),
+                        report(s, f"{name}_{label}_max", max(values, default=float("nan")), "ms")]
     _histograms(out_dir, timing, layout)
     return metrics
 

@@ -56,7 +56,9 @@ class Scenario:
 
 
 class _Controller(Protocol):
-    def __call__(self, now_s: float, state: dict[str, FloatArray], pedal: FloatArray) -> FloatArray: ...
+    """Returns (release-travel setpoint [mm], accelerator-pedal limit [0..1]) per element."""
+
+    def __call__(self, now_s: float, state: dict[str, FloatArray], pedal: FloatArray) -> tuple[FloatArray, FloatArray]: ...
 
 
 def regulated(params: ClutchParams, table: RegulationLookup, n: int) -> tuple[_Controller, DriveAwayLaw]:
@@ -66,7 +68,7 @@ def regulated(params: ClutchParams, table: RegulationLookup, n: int) -> tuple[_C
     def control(now_s: float, state: dict[str, FloatArray], pedal: FloatArray) -> FloatArray:
         m = DriveAwayMeasurements(pedal, state["engine_speed_rad_s"], state["engine_torque_nm"],
                                   state["gearbox_input_speed_rad_s"], state["clutch_release_travel_mm"])
-        return law.step(now_s, m)
+        return law.step(now_s, m), law.pedal_limit
 
     return control, law
 
@@ -75,7 +77,7 @@ def constant_rate(params: ClutchParams, rate_mm_s: FloatArray) -> tuple[_Control
     naive = ConstantRateEngagement(params, rate_mm_s)
 
     def control(now_s: float, state: dict[str, FloatArray], pedal: FloatArray) -> FloatArray:
-        return naive.step(now_s, pedal)
+        return naive.step(now_s, pedal), np.ones_like(pedal)
 
     return control, naive
 
@@ -95,8 +97,8 @@ def simulate(params: ClutchParams, control: _Controller, scenario: Scenario, pla
     for k in range(int(round(scenario.duration_s / period))):
         t = k * period
         pedal = scenario.pedal(t)
-        setpoint = control(t, state, pedal)
-        state = plant.step(pedal, setpoint, sub)
+        setpoint, pedal_limit = control(t, state, pedal)
+        state = plant.step(np.minimum(pedal, pedal_limit), setpoint, sub)
         times.append(t + period)
         rows["engine_speed_rad_s"].append(state["engine_speed_rad_s"])
         rows["clutch_locked"].append(np.asarray(state["clutch_locked"], dtype=bool))

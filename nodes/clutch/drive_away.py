@@ -18,6 +18,14 @@ Control, in terms of the engine equation J_M·dω_M/dt = M_nap - M_K (seed 001):
   At ω_w → 0 the commanded torque equals the torque the locked driveline carries, so locking
   adds no torque step (no shuffle excitation).
 * Travel setpoint α = F_n⁻¹(M_K*/(n·R_S·μ(ω_w))) through the controller's actuator model.
+* Launch torque intervention (``control.launch_torque_intervention``, as AMT/DCT launch control
+  does over CAN): until lock-up the engine gets only the torque the engine equation needs to
+  follow the same reference, M_nap* = M_K* + J_M·dω_r/dt - J_M·(ω_M - ω_r)/τ_speed (LOCK_UP: with
+  dω_S/dt + dω_wr/dt), as an accelerator-pedal limit through the believed engine map,
+  p = (M_nap* + margin - M_mot(ω))/(M_full(ω) - M_mot(ω)). Without it a fast full pedal drives
+  the engine far above the hold speed while M_K* may still only rise at its limited rate, and
+  the slip energy grows with the slip speed. After lock-up the limit rises at
+  ``intervention_release_rate_per_s`` back to the driver's pedal.
 """
 from __future__ import annotations
 
@@ -31,6 +39,7 @@ from nodes.clutch.filters import SpeedFilter, lowpass_gain
 from nodes.clutch.params import ClutchParams
 from nodes.clutch.phases import ClutchPhase
 from nodes.clutch.regulation import RegulationLookup
+from nodes.common.engine_map import EngineMap
 
 FloatArray = NDArray[np.float64]
 
@@ -56,6 +65,8 @@ class DriveAwayLaw:
         self.table = table
         self.n = n
         self.actuator = actuator or ActuatorModel(params.clamp_force, params.friction, params.actuator)
+        # the controller's belief of the engine (the nominal map the plant is built from)
+        self.engine_map = EngineMap.default() if params.control.launch_torque_intervention else None
         self.reset()
 
     def reset(self) -> None:
@@ -80,6 +91,7 @@ class DriveAwayLaw:
         self._input = SpeedFilter(self.params.control.speed_derivative_time_constant_s,
                                   self.params.control.control_period_s)
         self.speed_ref_rad_s = np.zeros(n)
+        self.pedal_limit = np.ones(n)          # engine intervention: the engine sees min(pedal, this)
         self._prev: DriveAwayMeasurements | None = None
 
     def _wait_travel_mm(self) -> float:
@@ -189,7 +201,11 @@ class DriveAwayLaw:
         phase = self.phase
         dt = c.control_period_s
         j_m = self.params.engine.inertia_kg_m2
-        rise = np.maximum(m.engine_torque_nm, c.min_torque_ref_nm) / reg["torque_rise_time_s"] * dt
+        # the rise rate scales with the engine torque (seed 001); under the launch intervention with
+        # the torque the driver's pedal asks for, not the limited torque the engine delivers
+        torque_ref = m.engine_torque_nm if self.engine_map is None else np.maximum(
+            m.engine_torque_nm, self._engine_torque_for_pedal(m.accelerator_pedal, m.engine_speed_rad_s))
+        rise = np.maximum(torque_ref, c.min_torque_ref_nm) / reg["torque_rise_time_s"] * dt
         slip_ctl = (phase == P.SLIP_CONTROL) & ~self._just_reached
         lock_begin = (slip_ctl & (slip_f <= reg["lock_slip_rad_s"])
                       & (self._input.speed >= c.lock_min_input_speed_rad_s))
@@ -212,8 +228,10 @@ class DriveAwayLaw:
         self.integral_nm = np.where(integrating, np.clip(self.integral_nm + speed_error * dt / c.speed_integral_time_s,
                                                          -c.speed_integral_limit_nm, c.speed_integral_limit_nm),
                                     self.integral_nm)
-        speed_hold = m.engine_torque_nm - j_m * speed_ref_rate + speed_error + self.integral_nm
-        lock_law = m.engine_torque_nm - j_m * (self._input.accel + slip_rate_wanted) + speed_error + self.integral_nm
+        # under the intervention the engine delivers what this law asks of it: the clutch follows
+        # the torque the driver asks for, the engine is held on the reference by its own torque
+        speed_hold = torque_ref - j_m * speed_ref_rate + speed_error + self.integral_nm
+        lock_law = torque_ref - j_m * (self._input.accel + slip_rate_wanted) + speed_error + self.integral_nm
         creep_law = np.minimum(c.creep_torque_nm, m.engine_torque_nm + j_m * (
             m.engine_speed_rad_s - c.anti_stall_recover_speed_rad_s) / c.speed_loop_time_constant_s)
         wanted = np.select([phase == P.SLIP_CONTROL, phase == P.LOCK_UP, phase == P.CREEP],
@@ -225,7 +243,35 @@ class DriveAwayLaw:
         limited = np.where(flaring, wanted, limited)
         self._rate_limited = (limited != wanted) | (limited < 0.0)
         self.torque_cmd_nm = np.where(modulating, np.maximum(limited, 0.0), self.torque_cmd_nm)
+        if self.engine_map is not None:
+            engine_wanted = np.select(
+                [phase == P.SLIP_CONTROL, phase == P.LOCK_UP, phase == P.TO_TOUCH_POINT],
+                [self.torque_cmd_nm + j_m * speed_ref_rate
+                 - j_m * (m.engine_speed_rad_s - self.speed_ref_rad_s) / c.speed_loop_time_constant_s,
+                 self.torque_cmd_nm + j_m * (self._input.accel + slip_rate_wanted)
+                 - j_m * (slip_f - self.slip_ref_rad_s) / c.speed_loop_time_constant_s,
+                 np.maximum(self.clutch_torque_estimate_nm, 0.0)
+                 + j_m * (reg["target_speed_rad_s"] - m.engine_speed_rad_s) / reg["speed_rise_time_s"]],
+                np.inf)
+            self._intervene(m, engine_wanted, np.isin(phase, (P.TO_TOUCH_POINT, P.SLIP_CONTROL, P.LOCK_UP)) & ~self.locked)
         return np.where(modulating, self.actuator.travel_for_torque_mm(self.torque_cmd_nm, slip_f), travel)
+
+    def _engine_torque_for_pedal(self, pedal: FloatArray, speed_rad_s: FloatArray) -> FloatArray:
+        """Steady engine torque at ``pedal`` (believed map: M_mot + pedal·(M_full - M_mot))."""
+        t_mot = self.engine_map.motoring_torque_nm_at(speed_rad_s)
+        return t_mot + pedal * (self.engine_map.full_load_torque_nm_at(speed_rad_s) - t_mot)
+
+    def _intervene(self, m: DriveAwayMeasurements, engine_wanted_nm: FloatArray, active: NDArray[np.bool_]) -> None:
+        """Pedal limit that gives the engine ``engine_wanted_nm`` (+ margin) where ``active``;
+        elsewhere the limit returns to 1 at the release rate."""
+        c = self.params.control
+        w = m.engine_speed_rad_s
+        t_mot = self.engine_map.motoring_torque_nm_at(w)
+        span = np.maximum(self.engine_map.full_load_torque_nm_at(w) - t_mot, 1.0)
+        wanted = np.clip((np.nan_to_num(engine_wanted_nm, posinf=1e6) + c.intervention_torque_margin_nm - t_mot) / span,
+                         0.0, 1.0)
+        released = np.minimum(self.pedal_limit + c.intervention_release_rate_per_s * c.control_period_s, 1.0)
+        self.pedal_limit = np.where(active, wanted, released)
 
     def _lock_and_close(self, now_s: float, m: DriveAwayMeasurements, slip: FloatArray,
                         travel: FloatArray) -> FloatArray:

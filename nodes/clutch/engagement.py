@@ -74,6 +74,8 @@ class ClutchOutputs:
     """ClutchCommand + ClutchStatus fields, with the message field names."""
 
     release_travel_setpoint_mm: float
+    engine_intervention: bool           # launch torque intervention active (drive-away until released)
+    accelerator_pedal_limit: float      # the engine sees min(driver pedal, this)
     phase: str
     touch_point_estimate_mm: float
     target_engine_speed_rad_s: float
@@ -233,8 +235,12 @@ class ClutchController:
         travel = float(np.clip(self._travel_cmd_mm, self.params.actuator.min_travel_mm,
                                self.params.actuator.max_travel_mm))
         target = float(self.drive_away.target_speed_rad_s[0]) if self._mode == "drive_away" else 0.0
+        # the launch intervention lives only in a drive-away; anything else (open, shift) gives it up
+        pedal_limit = float(self.drive_away.pedal_limit[0]) if self._mode == "drive_away" else 1.0
         return ClutchOutputs(
             release_travel_setpoint_mm=travel,
+            engine_intervention=pedal_limit < 1.0,
+            accelerator_pedal_limit=pedal_limit,
             phase=self.phase.name,
             touch_point_estimate_mm=float(self.touch_point.estimate_mm),
             target_engine_speed_rad_s=target,

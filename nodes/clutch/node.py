@@ -27,6 +27,7 @@ class ClutchNodeConfig:
     regulation_table_file: str = str(DEFAULT_TABLE_PATH)
     clock_mode: str = "lockstep"
     peer_timeout_s: float = 2.0
+    timing_stats_file: str = ""   # realtime: state age on arrival and callback duration as JSON at exit
 
 
 class ClutchNode(ControllerNode):
@@ -36,6 +37,7 @@ class ClutchNode(ControllerNode):
         self.controller = ClutchController(load_params(self.cfg.config_file),
                                            RegulationTable.from_yaml(self.cfg.regulation_table_file))
         self.setup_controller(clock_mode=self.cfg.clock_mode, peer_timeout_s=self.cfg.peer_timeout_s,
+                              timing_stats_file=self.cfg.timing_stats_file,
                               state_type=PlantStateMsg,
                               peers={"driver": ("/driver/input", DriverInput), "shift": ("/shift/status", ShiftStatus)},
                               command=("/clutch/command", ClutchCommand), status=("/clutch/status", ClutchStatus))
@@ -47,7 +49,7 @@ class ClutchNode(ControllerNode):
         return fill_msg(ClutchCommand(), out), fill_msg(ClutchStatus(), out)
 
 
-SPEC = NodeSpec("clutch", ClutchNode, (NodeParamError, ValueError))
+SPEC = NodeSpec("clutch", ClutchNode, (NodeParamError, ValueError), on_exit=lambda node: node.finish())
 
 
 def main(args: list[str] | None = None) -> None:

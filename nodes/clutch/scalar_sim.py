@@ -47,7 +47,8 @@ def run(controller: ClutchController, plant: Any, duration_s: float,
         t = start_s + k * period
         driver = SimpleNamespace(accelerator_pedal=pedal(t))
         out = controller.step(t, ClutchInputs.from_sources(state, driver, SimpleNamespace(**shift(t))))
-        state = plant.step(PlantInputs(accelerator_pedal=pedal(t), brake_pedal=brake(t),
+        engine_pedal = min(pedal(t), out.accelerator_pedal_limit)     # the launch intervention, as the plant node does
+        state = plant.step(PlantInputs(accelerator_pedal=engine_pedal, brake_pedal=brake(t),
                                        release_travel_setpoint_mm=out.release_travel_setpoint_mm,
                                        target_gear=gear), sub)
         trace.time_s.append(t)

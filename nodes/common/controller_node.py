@@ -7,6 +7,7 @@ state is answered at once with the newest peer messages.
 """
 from __future__ import annotations
 
+import json
 import time
 from typing import Any
 
@@ -24,12 +25,19 @@ class ControllerNode(Node):
     """Subclasses set the topics and implement compute(now_s, state, peers) -> (command, status)."""
 
     def setup_controller(self, *, clock_mode: str, peer_timeout_s: float, state_type: type,
-                         peers: dict[str, tuple[str, type]], command: tuple[str, type], status: tuple[str, type]) -> None:
+                         peers: dict[str, tuple[str, type]], command: tuple[str, type], status: tuple[str, type],
+                         timing_stats_file: str = "") -> None:
         if clock_mode not in ("lockstep", "realtime"):
             raise NodeParamError("clock_mode", clock_mode, "'lockstep' or 'realtime'")
         if not 0.05 <= peer_timeout_s <= 600:
             raise NodeParamError("peer_timeout_s", peer_timeout_s, "0.05..600")
         self.clock_mode = clock_mode
+        # realtime: where a state's time goes inside this node (the plant measures the whole loop):
+        # its age on arrival (publication -> this callback) and the callback's own duration
+        self.timing_stats_file = timing_stats_file
+        self.state_age_ms: list[float] = []
+        self.callback_ms: list[float] = []
+        self._first_state_wall_s: float | None = None
         if clock_mode == "realtime":   # below the plant's priority: the plant keeps time
             for note in apply_realtime(RealtimeRequest(fifo_priority=40, lock_memory=True, freeze_gc=True,
                                                        disable_gc=False)):
@@ -40,8 +48,9 @@ class ControllerNode(Node):
         self.status_pub = self.create_publisher(status[1], status[0], PEER_QOS)
         self.last_answer: tuple[int, Any, Any] | None = None
         self.reported_stale: set[str] = set()
-        for name, (topic, msg_type) in peers.items():
-            self.create_subscription(msg_type, topic, lambda msg, n=name: self._on_peer(n, msg), PEER_QOS)
+        self._peer_subs = {name: self.create_subscription(msg_type, topic, lambda msg, n=name: self._on_peer(n, msg),
+                                                          PEER_QOS)
+                           for name, (topic, msg_type) in peers.items()}
         self.create_subscription(state_type, "/plant/state", self._on_state, COMMAND_QOS)
         if clock_mode == "lockstep":
             # Wall (steady) clock: peer time-outs must be noticed exactly when sim time stands still.
@@ -59,13 +68,21 @@ class ControllerNode(Node):
     def _on_state(self, msg: Any) -> None:
         stamp_ns = stamp_to_ns(msg.header.stamp)
         if self.clock_mode == "realtime":
+            arrived_ns = time.time_ns()
             self._answer(stamp_ns, msg, dict(self.latest_peer))
+            self._note_timing(stamp_ns, arrived_ns)
             return
+        if self.sync.last_processed_ns is None and not self.sync.pending and not self._peers_matched():
+            return   # step 0 waits (the plant re-announces it) until every peer's publisher is matched:
+                     # else a peer discovered late misses step 0 and step 1 waits out peer_timeout_s
         if not self.sync.on_state(stamp_ns, msg, time.monotonic()):
             if self.last_answer is not None and self.last_answer[0] == stamp_ns:
                 self._publish(*self.last_answer[1:])  # the plant re-announced: repeat, don't re-step
             return
         self._release()
+
+    def _peers_matched(self) -> bool:
+        return all(sub.get_publisher_count() > 0 for sub in self._peer_subs.values())
 
     def _release(self) -> None:
         for stamp_ns, state, peers, stale in self.sync.pop_ready(time.monotonic()):
@@ -82,6 +99,19 @@ class ControllerNode(Node):
         ns_to_stamp(stamp_ns, status.header.stamp)
         self.last_answer = (stamp_ns, command, status)
         self._publish(command, status)
+
+    def _note_timing(self, stamp_ns: int, arrived_ns: int) -> None:
+        first = self._first_state_wall_s = self._first_state_wall_s or time.monotonic()
+        if time.monotonic() - first < 1.0 or len(self.callback_ms) >= 1_000_000:   # start-up, as the plant skips it
+            return
+        self.state_age_ms.append((arrived_ns - stamp_ns) / 1e6)
+        self.callback_ms.append((time.time_ns() - arrived_ns) / 1e6)
+
+    def finish(self) -> None:
+        """At exit: the realtime timing lists as JSON, if a file was given."""
+        if self.timing_stats_file and self.clock_mode == "realtime":
+            with open(self.timing_stats_file, "w", encoding="utf-8") as handle:
+                json.dump({"state_age_ms": self.state_age_ms, "callback_ms": self.callback_ms}, handle)
 
     def _publish(self, command: Any, status: Any) -> None:
         self.status_pub.publish(status)   # status first: peers may wait on it for the next step

@@ -60,6 +60,7 @@ def run_nodes(specs: Sequence[NodeSpec], args: list[str] | None = None) -> None:
     code = 0
     config_errors = tuple({e for spec in specs for e in spec.config_errors})
     building = ""
+    executor = None
     try:
         executor = make_executor()
         for spec in specs:
@@ -81,6 +82,8 @@ def run_nodes(specs: Sequence[NodeSpec], args: list[str] | None = None) -> None:
         if rclpy.ok():          # a real failure, not a take() interrupted by the shutdown signal
             raise
     finally:
+        if executor is not None:
+            executor.shutdown()      # releases the handles the lean executor holds for its wait set
         for spec, node in reversed(nodes):
             if spec.on_exit is not None:
                 spec.on_exit(node)

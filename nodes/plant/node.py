@@ -130,6 +130,7 @@ class PlantNode(Node):
         self.steps_per_publish = self.cfg.physics_rate_hz // self.cfg.publish_rate_hz
         self.period_ns = 1_000_000_000 // self.cfg.publish_rate_hz
         self.inputs = PlantInputs(target_gear=self.cfg.initial_gear)
+        self.pedal_limits = {"shift": 1.0, "clutch": 1.0}   # the engine sees min(driver pedal, these)
         self.guard = InputGuard()
         self.logged_rejections: set[tuple[str, str]] = set()
         self.last_stamp_ns: dict[str, int] = {}
@@ -139,7 +140,9 @@ class PlantNode(Node):
         self.overruns = 0
         # realtime: controller commands carry the stamp of the state they answer; latency is
         # measured from that state's publication to the physics step that applies the command.
-        self.pending_latency: dict[str, int] = {}
+        # every command received since the last physics step: each is one closed-loop event (a burst
+        # of late commands counts once per command, not once per step)
+        self.pending_latency: dict[str, list[int]] = {"clutch": [], "shift": []}
         self.loop_latency_ms: dict[str, list[float]] = {"clutch": [], "shift": []}
         self.receipt_latency_ms: dict[str, list[float]] = {"clutch": [], "shift": []}   # state -> command received
         # Start-up is not the steady state (first matches, a late joiner draining its queue of
@@ -220,16 +223,16 @@ class PlantNode(Node):
         self._lockstep_offer("driver", msg)
 
     def _on_clutch(self, msg: ClutchCommand) -> None:
-        if self._accept("clutch", msg, ("release_travel_setpoint_mm",)):
+        if self._accept("clutch", msg, ("release_travel_setpoint_mm", "accelerator_pedal_limit")):
             self.inputs = replace(self.inputs, release_travel_setpoint_mm=float(msg.release_travel_setpoint_mm))
+            self.pedal_limits["clutch"] = float(msg.accelerator_pedal_limit) if msg.engine_intervention else 1.0
             self._note_receipt("clutch", msg)
         self._lockstep_offer("clutch", msg)
 
     def _on_gear(self, msg: GearCommand) -> None:
         if self._accept("shift", msg, ("target_gear", "shift_force_n", "accelerator_pedal_limit")):
-            limit = float(msg.accelerator_pedal_limit) if msg.engine_intervention else 1.0
-            self.inputs = replace(self.inputs, target_gear=int(msg.target_gear), shift_force_n=float(msg.shift_force_n),
-                                  accelerator_pedal_limit=limit)
+            self.pedal_limits["shift"] = float(msg.accelerator_pedal_limit) if msg.engine_intervention else 1.0
+            self.inputs = replace(self.inputs, target_gear=int(msg.target_gear), shift_force_n=float(msg.shift_force_n))
             self._note_receipt("shift", msg)
         self._lockstep_offer("shift", msg)
 
@@ -243,21 +246,21 @@ class PlantNode(Node):
             self.latency_warmup_max_ms[source] = max(self.latency_warmup_max_ms[source],
                                                      (time.time_ns() - stamp_ns) / 1e6)
             return
-        self.pending_latency[source] = stamp_ns
+        self.pending_latency[source].append(stamp_ns)
         if len(self.receipt_latency_ms[source]) < 1_000_000:
             self.receipt_latency_ms[source].append((time.time_ns() - stamp_ns) / 1e6)
 
     def _apply_safe_inputs(self) -> PlantInputs:
         inputs = self.inputs
-        if inputs.accelerator_pedal_limit < inputs.accelerator_pedal:   # the shift controller's torque cut
-            inputs = replace(inputs, accelerator_pedal=inputs.accelerator_pedal_limit)
+        # engine interventions (shift: torque cut, clutch: launch control); none from a dead peer
+        limit = min((v for k, v in self.pedal_limits.items() if k not in self.stale_inputs), default=1.0)
+        inputs = replace(inputs, accelerator_pedal_limit=limit, accelerator_pedal=min(inputs.accelerator_pedal, limit))
         if "driver" in self.stale_inputs:
             inputs = replace(inputs, accelerator_pedal=0.0, brake_pedal=self.cfg.stale_brake_pedal)
         if "clutch" in self.stale_inputs:
             inputs = replace(inputs, release_travel_setpoint_mm=self.cfg.stale_release_travel_mm)
         if "shift" in self.stale_inputs:
             inputs = replace(inputs, target_gear=self.model.state.gear_engaged, shift_force_n=0.0)
-            inputs = replace(inputs, accelerator_pedal=self.inputs.accelerator_pedal)   # no intervention from a dead peer
         return inputs
 
     # --- lockstep ----------------------------------------------------------------------------
@@ -310,9 +313,9 @@ class PlantNode(Node):
             self.model.step(self._apply_safe_inputs(), n_steps=due_steps)
             applied_ns = time.time_ns()
             for source in ("clutch", "shift"):
-                stamp_ns = self.pending_latency.pop(source, None)
-                if stamp_ns is not None and len(self.loop_latency_ms[source]) < 1_000_000:
-                    self.loop_latency_ms[source].append((applied_ns - stamp_ns) / 1e6)
+                pending, self.pending_latency[source] = self.pending_latency[source], []
+                if len(self.loop_latency_ms[source]) < 1_000_000:
+                    self.loop_latency_ms[source].extend((applied_ns - stamp_ns) / 1e6 for stamp_ns in pending)
         if self.model.state.step_index >= self.next_publish_step:
             behind = (self.model.state.step_index - self.next_publish_step) // self.steps_per_publish
             self.next_publish_step += (behind + 1) * self.steps_per_publish

@@ -33,7 +33,7 @@ class PlantInputs:
     release_travel_setpoint_mm: float = 0.0  # clutch actuator setpoint, 0 = closed
     target_gear: int = 0                     # 0 = neutral, 1..5
     shift_force_n: float = 0.0
-    accelerator_pedal_limit: float = 1.0     # shift controller's engine intervention (GearCommand)
+    accelerator_pedal_limit: float = 1.0     # engine interventions (GearCommand, ClutchCommand): the lower one
 
 
 @dataclass

@@ -115,12 +115,14 @@ class ClosedLoop:
                       jerk_m_s3=state.jerk_m_s3, fuel_used_g=state.fuel_used_g, distance_m=state.distance_m,
                       engine_stalled=state.engine_stalled, clutch_locked=state.clutch_locked,
                       accelerator_pedal=drv.accelerator_pedal, brake_pedal=drv.brake_pedal,
-                      pedal_limit=shift_out.engine_request.accelerator_pedal_limit,
+                      pedal_limit=min(shift_out.engine_request.accelerator_pedal_limit,
+                                      clutch_out.accelerator_pedal_limit),
                       shift_state=shift_out.status.state, shift_phase=shift_out.status.phase,
                       command_gear=shift_out.gear_command.target_gear, shift_count=shift_out.status.shift_count,
                       fault=shift_out.status.fault, clutch_phase=str(clutch_out.phase),
                       release_travel_setpoint_mm=float(clutch_out.release_travel_setpoint_mm))
-            pedal = min(drv.accelerator_pedal, shift_out.engine_request.accelerator_pedal_limit)
+            pedal = min(drv.accelerator_pedal, shift_out.engine_request.accelerator_pedal_limit,
+                        clutch_out.accelerator_pedal_limit)
             state = self.plant.step(PlantInputs(
                 accelerator_pedal=pedal, brake_pedal=drv.brake_pedal,
                 steering_wheel_angle_rad=drv.steering_wheel_angle_rad, kickdown=drv.kickdown,

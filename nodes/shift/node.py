@@ -28,6 +28,7 @@ class ShiftNodeConfig:
     strategy: str = ""            # "" = as the config file says; else eline | fuzzy
     clock_mode: str = "lockstep"
     peer_timeout_s: float = 2.0
+    timing_stats_file: str = ""   # realtime: state age on arrival and callback duration as JSON at exit
 
     def validate(self) -> None:
         if self.strategy not in ("", "eline", "fuzzy"):
@@ -59,6 +60,7 @@ class ShiftNode(ControllerNode):
         params = load_shift_params(Path(self.cfg.config_file), **overrides)
         self.controller = ShiftController(params, make_strategy(params))
         self.setup_controller(clock_mode=self.cfg.clock_mode, peer_timeout_s=self.cfg.peer_timeout_s,
+                              timing_stats_file=self.cfg.timing_stats_file,
                               state_type=PlantStateMsg,
                               peers={"driver": ("/driver/input", DriverInput), "clutch": ("/clutch/status", ClutchStatus)},
                               command=("/shift/gear_command", GearCommand), status=("/shift/status", ShiftStatus))
@@ -72,7 +74,7 @@ class ShiftNode(ControllerNode):
         return command, fill_msg(ShiftStatus(), out.status)
 
 
-SPEC = NodeSpec("shift", ShiftNode, (NodeParamError, ValueError))
+SPEC = NodeSpec("shift", ShiftNode, (NodeParamError, ValueError), on_exit=lambda node: node.finish())
 
 
 def main(args: list[str] | None = None) -> None:

@@ -56,6 +56,10 @@ clutch:
     flare_guard_speed_rad_s: 440.0  # 4200 rpm: above it the torque rise limit is lifted, the slip law
                                     # alone holds the engine (a fast full pedal must not flare it to the
                                     # governor; found in the full-pedal graph run at 4465 rpm)
+    launch_torque_intervention: true  # drive-away: the engine gets only the torque the slip law needs
+                                      # (a pedal limit on /clutch/command; drive_away.py)
+    intervention_torque_margin_nm: 5.0      # above the torque the engine equation asks for
+    intervention_release_rate_per_s: 1.0    # after lock-up the limit returns to the driver's pedal at this rate
   touch_point:
     torque_threshold_nm: 3.0    # M_K estimate (M_nap - J_M dw/dt) that counts as "touching"
     confirm_samples: 3          # consecutive samples above the threshold

@@ -47,75 +47,75 @@ regulation_table:
       stalled: false
     - pedal_level: 0.2
       pedal_rate_per_s: 0.5
-      cost: 2.5731
-      engagement_time_s: 2.07
-      oscillation_p2p_nm: 80.9112
-      peak_jerk_m_s3: 5.175
-      slip_energy_j: 4318.9342
+      cost: 2.5593
+      engagement_time_s: 2.08
+      oscillation_p2p_nm: 80.6667
+      peak_jerk_m_s3: 5.1022
+      slip_energy_j: 4326.2707
       stalled: false
     - pedal_level: 0.3
       pedal_rate_per_s: 0.5
-      cost: 1.7608
-      engagement_time_s: 2.6
-      oscillation_p2p_nm: 13.9087
-      peak_jerk_m_s3: 3.5638
-      slip_energy_j: 5159.9366
+      cost: 1.741
+      engagement_time_s: 2.8
+      oscillation_p2p_nm: 12.4417
+      peak_jerk_m_s3: 3.2265
+      slip_energy_j: 5249.8519
       stalled: false
     - pedal_level: 0.4
       pedal_rate_per_s: 0.5
-      cost: 1.7448
-      engagement_time_s: 2.5
-      oscillation_p2p_nm: 17.2424
-      peak_jerk_m_s3: 3.4641
-      slip_energy_j: 5181.8892
+      cost: 1.8204
+      engagement_time_s: 2.55
+      oscillation_p2p_nm: 21.0346
+      peak_jerk_m_s3: 3.5764
+      slip_energy_j: 5189.713
       stalled: false
     - pedal_level: 0.5
       pedal_rate_per_s: 0.5
-      cost: 1.6688
-      engagement_time_s: 2.51
-      oscillation_p2p_nm: 15.233
-      peak_jerk_m_s3: 3.1967
-      slip_energy_j: 4963.3428
+      cost: 1.7236
+      engagement_time_s: 2.36
+      oscillation_p2p_nm: 24.5518
+      peak_jerk_m_s3: 3.2265
+      slip_energy_j: 4991.2848
       stalled: false
     - pedal_level: 0.6
       pedal_rate_per_s: 0.5
-      cost: 1.5459
-      engagement_time_s: 2.23
-      oscillation_p2p_nm: 11.3253
-      peak_jerk_m_s3: 3.1967
-      slip_energy_j: 4971.6458
+      cost: 1.616
+      engagement_time_s: 2.39
+      oscillation_p2p_nm: 13.1233
+      peak_jerk_m_s3: 3.2265
+      slip_energy_j: 4899.9816
       stalled: false
     - pedal_level: 0.7
       pedal_rate_per_s: 0.5
-      cost: 1.8192
-      engagement_time_s: 2.42
-      oscillation_p2p_nm: 25.2455
-      peak_jerk_m_s3: 3.4295
-      slip_energy_j: 6193.7908
+      cost: 1.6341
+      engagement_time_s: 2.33
+      oscillation_p2p_nm: 16.3943
+      peak_jerk_m_s3: 3.2265
+      slip_energy_j: 5033.7916
       stalled: false
     - pedal_level: 0.8
       pedal_rate_per_s: 0.5
-      cost: 1.7581
-      engagement_time_s: 2.73
-      oscillation_p2p_nm: 7.4002
-      peak_jerk_m_s3: 3.1967
-      slip_energy_j: 9031.3276
+      cost: 1.7532
+      engagement_time_s: 2.47
+      oscillation_p2p_nm: 22.9931
+      peak_jerk_m_s3: 3.2265
+      slip_energy_j: 5479.2381
       stalled: false
     - pedal_level: 0.9
       pedal_rate_per_s: 0.5
-      cost: 2.15
-      engagement_time_s: 2.56
-      oscillation_p2p_nm: 15.2931
-      peak_jerk_m_s3: 5.0067
-      slip_energy_j: 9108.6454
+      cost: 1.7784
+      engagement_time_s: 2.91
+      oscillation_p2p_nm: 8.2998
+      peak_jerk_m_s3: 3.2265
+      slip_energy_j: 7084.0951
       stalled: false
     - pedal_level: 1.0
       pedal_rate_per_s: 0.5
-      cost: 2.5332
-      engagement_time_s: 2.48
-      oscillation_p2p_nm: 10.6621
-      peak_jerk_m_s3: 7.2809
-      slip_energy_j: 9056.6076
+      cost: 1.753
+      engagement_time_s: 2.8
+      oscillation_p2p_nm: 10.0356
+      peak_jerk_m_s3: 3.2265
+      slip_energy_j: 6691.4019
       stalled: false
     - pedal_level: 0.1
       pedal_rate_per_s: 2.0
@@ -127,75 +127,75 @@ regulation_table:
       stalled: false
     - pedal_level: 0.2
       pedal_rate_per_s: 2.0
-      cost: 2.6287
-      engagement_time_s: 2.26
-      oscillation_p2p_nm: 80.7068
-      peak_jerk_m_s3: 5.1622
-      slip_energy_j: 4446.2467
+      cost: 2.5654
+      engagement_time_s: 2.09
+      oscillation_p2p_nm: 80.3687
+      peak_jerk_m_s3: 5.1365
+      slip_energy_j: 4297.6449
       stalled: false
     - pedal_level: 0.3
       pedal_rate_per_s: 2.0
-      cost: 2.4378
-      engagement_time_s: 2.98
-      oscillation_p2p_nm: 56.9096
-      peak_jerk_m_s3: 3.547
-      slip_energy_j: 10612.3749
+      cost: 2.7065
+      engagement_time_s: 2.3
+      oscillation_p2p_nm: 94.1039
+      peak_jerk_m_s3: 4.7691
+      slip_energy_j: 4865.6431
       stalled: false
     - pedal_level: 0.4
       pedal_rate_per_s: 2.0
-      cost: 2.4818
-      engagement_time_s: 2.74
-      oscillation_p2p_nm: 21.679
-      peak_jerk_m_s3: 4.8283
-      slip_energy_j: 19092.2488
+      cost: 2.3125
+      engagement_time_s: 2.45
+      oscillation_p2p_nm: 67.0569
+      peak_jerk_m_s3: 3.9164
+      slip_energy_j: 4945.9794
       stalled: false
     - pedal_level: 0.5
       pedal_rate_per_s: 2.0
-      cost: 3.1716
-      engagement_time_s: 2.8
-      oscillation_p2p_nm: 48.5014
-      peak_jerk_m_s3: 5.2983
-      slip_energy_j: 31476.2945
+      cost: 1.9421
+      engagement_time_s: 2.84
+      oscillation_p2p_nm: 17.1382
+      peak_jerk_m_s3: 3.9164
+      slip_energy_j: 5416.5499
       stalled: false
     - pedal_level: 0.6
       pedal_rate_per_s: 2.0
-      cost: 3.3291
-      engagement_time_s: 2.8
-      oscillation_p2p_nm: 19.8468
-      peak_jerk_m_s3: 6.2179
-      slip_energy_j: 41883.134
+      cost: 1.7742
+      engagement_time_s: 2.23
+      oscillation_p2p_nm: 19.8241
+      peak_jerk_m_s3: 3.9164
+      slip_energy_j: 4947.0081
       stalled: false
     - pedal_level: 0.7
       pedal_rate_per_s: 2.0
-      cost: 3.7438
-      engagement_time_s: 2.5
-      oscillation_p2p_nm: 19.4963
-      peak_jerk_m_s3: 8.6054
-      slip_energy_j: 43111.1968
+      cost: 1.8063
+      engagement_time_s: 2.24
+      oscillation_p2p_nm: 23.0636
+      peak_jerk_m_s3: 3.9164
+      slip_energy_j: 4816.7101
       stalled: false
     - pedal_level: 0.8
       pedal_rate_per_s: 2.0
-      cost: 4.2241
-      engagement_time_s: 2.58
-      oscillation_p2p_nm: 18.4883
-      peak_jerk_m_s3: 9.2265
-      slip_energy_j: 56797.4613
+      cost: 1.8255
+      engagement_time_s: 2.11
+      oscillation_p2p_nm: 28.4206
+      peak_jerk_m_s3: 3.9164
+      slip_energy_j: 5002.8326
       stalled: false
     - pedal_level: 0.9
       pedal_rate_per_s: 2.0
-      cost: 5.1966
-      engagement_time_s: 2.36
-      oscillation_p2p_nm: 98.6651
-      peak_jerk_m_s3: 10.0426
-      slip_energy_j: 59736.2098
+      cost: 1.8821
+      engagement_time_s: 2.03
+      oscillation_p2p_nm: 35.7987
+      peak_jerk_m_s3: 3.9164
+      slip_energy_j: 5274.0851
       stalled: false
     - pedal_level: 1.0
       pedal_rate_per_s: 2.0
-      cost: 9.6082
-      engagement_time_s: 1.05
-      oscillation_p2p_nm: 416.7436
-      peak_jerk_m_s3: 23.2697
-      slip_energy_j: 18871.3609
+      cost: 1.8546
+      engagement_time_s: 2.16
+      oscillation_p2p_nm: 30.1436
+      peak_jerk_m_s3: 3.9164
+      slip_energy_j: 4877.0345
       stalled: false
     - pedal_level: 0.1
       pedal_rate_per_s: 8.0
@@ -207,75 +207,75 @@ regulation_table:
       stalled: false
     - pedal_level: 0.2
       pedal_rate_per_s: 8.0
-      cost: 2.6776
-      engagement_time_s: 2.39
-      oscillation_p2p_nm: 84.2864
-      peak_jerk_m_s3: 5.0226
-      slip_energy_j: 4527.3589
+      cost: 2.5564
+      engagement_time_s: 2.13
+      oscillation_p2p_nm: 81.9534
+      peak_jerk_m_s3: 4.9508
+      slip_energy_j: 4309.7494
       stalled: false
     - pedal_level: 0.3
       pedal_rate_per_s: 8.0
-      cost: 2.258
-      engagement_time_s: 3.0
-      oscillation_p2p_nm: 42.8852
-      peak_jerk_m_s3: 3.1316
-      slip_energy_j: 12112.6821
+      cost: 2.7188
+      engagement_time_s: 2.23
+      oscillation_p2p_nm: 91.2449
+      peak_jerk_m_s3: 5.1004
+      slip_energy_j: 4691.437
       stalled: false
     - pedal_level: 0.4
       pedal_rate_per_s: 8.0
-      cost: 2.4552
-      engagement_time_s: 2.77
-      oscillation_p2p_nm: 14.5503
-      peak_jerk_m_s3: 4.8038
-      slip_energy_j: 20716.7056
+      cost: 2.3045
+      engagement_time_s: 2.44
+      oscillation_p2p_nm: 74.6658
+      peak_jerk_m_s3: 3.5114
+      slip_energy_j: 4943.7208
       stalled: false
     - pedal_level: 0.5
       pedal_rate_per_s: 8.0
-      cost: 2.9302
-      engagement_time_s: 2.8
-      oscillation_p2p_nm: 22.7564
-      peak_jerk_m_s3: 5.1395
-      slip_energy_j: 33390.8736
+      cost: 1.6671
+      engagement_time_s: 2.76
+      oscillation_p2p_nm: 24.2026
+      peak_jerk_m_s3: 2.3126
+      slip_energy_j: 5380.5421
       stalled: false
     - pedal_level: 0.6
       pedal_rate_per_s: 8.0
-      cost: 3.3131
-      engagement_time_s: 2.72
-      oscillation_p2p_nm: 18.4642
-      peak_jerk_m_s3: 6.0439
-      slip_energy_j: 44147.5672
+      cost: 1.5761
+      engagement_time_s: 2.81
+      oscillation_p2p_nm: 20.7228
+      peak_jerk_m_s3: 1.9944
+      slip_energy_j: 5081.1539
       stalled: false
     - pedal_level: 0.7
       pedal_rate_per_s: 8.0
-      cost: 3.6752
-      engagement_time_s: 2.44
-      oscillation_p2p_nm: 15.5624
-      peak_jerk_m_s3: 8.0051
-      slip_energy_j: 47462.1446
+      cost: 1.485
+      engagement_time_s: 2.49
+      oscillation_p2p_nm: 16.9629
+      peak_jerk_m_s3: 2.2033
+      slip_energy_j: 5110.1155
       stalled: false
     - pedal_level: 0.8
       pedal_rate_per_s: 8.0
-      cost: 4.182
-      engagement_time_s: 2.44
-      oscillation_p2p_nm: 18.818
-      peak_jerk_m_s3: 9.1084
-      slip_energy_j: 57604.0139
+      cost: 1.7264
+      engagement_time_s: 2.16
+      oscillation_p2p_nm: 41.0634
+      peak_jerk_m_s3: 2.705
+      slip_energy_j: 5069.1071
       stalled: false
     - pedal_level: 0.9
       pedal_rate_per_s: 8.0
-      cost: 5.4873
-      engagement_time_s: 2.16
-      oscillation_p2p_nm: 120.0783
-      peak_jerk_m_s3: 10.6873
-      slip_energy_j: 60041.4264
+      cost: 1.6349
+      engagement_time_s: 2.8
+      oscillation_p2p_nm: 10.1383
+      peak_jerk_m_s3: 2.4185
+      slip_energy_j: 8392.6138
       stalled: false
     - pedal_level: 1.0
       pedal_rate_per_s: 8.0
-      cost: 6.9433
-      engagement_time_s: 1.58
-      oscillation_p2p_nm: 60.4946
-      peak_jerk_m_s3: 25.7524
-      slip_energy_j: 28554.601
+      cost: 1.6667
+      engagement_time_s: 2.48
+      oscillation_p2p_nm: 11.6014
+      peak_jerk_m_s3: 2.9718
+      slip_energy_j: 8493.0813
       stalled: false
   pedal_level:
   - 0.1
@@ -294,156 +294,156 @@ regulation_table:
   - 8.0
   target_speed_rad_s:
   - - 86.66586
-    - 85.046869
-    - 97.27288
-    - 98.645641
-    - 89.523017
-    - 88.04094
-    - 139.4048
-    - 231.039866
-    - 234.831233
-    - 231.032693
+    - 85.140744
+    - 97.355123
+    - 96.212464
+    - 89.17428
+    - 86.769432
+    - 92.365192
+    - 112.560261
+    - 147.630687
+    - 140.706872
   - - 87.024277
-    - 85.305498
-    - 131.153226
-    - 176.195147
-    - 197.014006
-    - 227.137711
-    - 259.194474
-    - 257.584659
-    - 211.298728
-    - 247.801796
+    - 85.478242
+    - 90.474518
+    - 89.866578
+    - 94.008794
+    - 91.047101
+    - 88.032418
+    - 91.241583
+    - 96.007422
+    - 88.252335
   - - 257.698202
-    - 85.380643
-    - 182.66968
-    - 182.003369
-    - 217.074785
-    - 231.072754
-    - 238.475261
-    - 255.381059
-    - 142.860983
-    - 252.62259
+    - 85.556665
+    - 87.85774
+    - 88.658272
+    - 93.194903
+    - 85.612871
+    - 91.039182
+    - 91.42416
+    - 117.551639
+    - 130.172743
   speed_rise_time_s:
   - - 0.526333
-    - 0.546057
-    - 1.341628
-    - 1.3367
-    - 0.505867
-    - 0.69618
-    - 1.297924
-    - 1.231618
-    - 1.075452
-    - 0.880267
+    - 0.550559
+    - 1.321335
+    - 1.121561
+    - 0.800621
+    - 0.421444
+    - 1.141475
+    - 1.229351
+    - 0.545105
+    - 1.158488
   - - 0.322411
-    - 0.583799
-    - 0.722145
-    - 0.825237
-    - 0.700179
-    - 0.806906
-    - 1.290965
-    - 0.459776
-    - 0.338099
-    - 0.143392
+    - 0.251849
+    - 0.276899
+    - 0.56484
+    - 0.946902
+    - 1.324233
+    - 0.824028
+    - 1.054553
+    - 0.942734
+    - 0.778381
   - - 0.291332
-    - 0.175418
-    - 0.31601
-    - 0.954245
-    - 1.310445
-    - 0.845369
-    - 0.63568
-    - 0.44204
-    - 0.186792
-    - 0.327297
+    - 0.538973
+    - 0.061263
+    - 1.254806
+    - 1.407873
+    - 1.08054
+    - 0.935396
+    - 0.634916
+    - 0.100943
+    - 0.941843
   torque_rise_time_s:
   - - 0.128852
-    - 0.147414
-    - 0.82875
-    - 0.723058
-    - 2.419986
-    - 1.788126
-    - 0.975736
-    - 1.005003
-    - 0.737954
-    - 0.157002
+    - 0.143847
+    - 1.121005
+    - 1.019191
+    - 1.976094
+    - 2.072062
+    - 1.839624
+    - 2.389974
+    - 1.762771
+    - 1.445092
   - - 0.064827
-    - 0.254617
-    - 0.99323
-    - 1.008672
-    - 1.149448
-    - 1.176556
-    - 0.970083
-    - 1.086896
-    - 1.003619
-    - 0.284608
+    - 0.218137
+    - 0.146545
+    - 0.735527
+    - 1.386751
+    - 0.629846
+    - 1.448174
+    - 1.445206
+    - 1.554366
+    - 2.267753
   - - 1.662283
-    - 0.55376
-    - 1.005833
-    - 1.045601
-    - 1.190153
-    - 1.199526
-    - 1.061705
-    - 1.053939
-    - 0.988462
-    - 0.243673
+    - 0.198878
+    - 0.574726
+    - 0.466061
+    - 0.970728
+    - 2.419452
+    - 1.903816
+    - 1.693476
+    - 2.281871
+    - 1.851513
   lock_slip_rad_s:
   - - 39.972932
-    - 50.810467
-    - 69.381253
-    - 88.451715
-    - 28.913327
-    - 27.321838
-    - 14.022179
-    - 22.695546
-    - 25.421798
-    - 26.994036
+    - 64.960306
+    - 55.313292
+    - 36.665858
+    - 6.047174
+    - 34.723715
+    - 16.005426
+    - 26.290592
+    - 45.698046
+    - 83.562725
   - - 25.881216
-    - 89.410246
-    - 53.091416
-    - 21.475903
-    - 7.392212
-    - 23.657649
-    - 33.200114
-    - 46.57205
-    - 99.358043
-    - 13.343938
+    - 74.274985
+    - 72.639924
+    - 10.059624
+    - 86.212281
+    - 76.808033
+    - 83.693006
+    - 26.654408
+    - 35.547457
+    - 58.801344
   - - 68.1071
-    - 32.856188
-    - 63.655351
-    - 5.408671
-    - 11.990488
-    - 20.463901
-    - 22.747155
-    - 48.144552
-    - 99.554939
-    - 11.282011
+    - 56.144199
+    - 16.927622
+    - 9.261994
+    - 33.562231
+    - 90.414817
+    - 17.412699
+    - 19.420343
+    - 86.75323
+    - 57.055271
   lock_time_constant_s:
   - - 0.243602
-    - 0.198461
-    - 0.793775
-    - 0.298952
-    - 0.851367
-    - 0.42107
-    - 0.334533
-    - 0.35295
-    - 0.311392
-    - 0.325436
+    - 0.206942
+    - 0.560497
+    - 0.572891
+    - 0.821953
+    - 0.495385
+    - 0.380513
+    - 0.393595
+    - 0.645565
+    - 0.725825
   - - 0.261663
-    - 0.201616
-    - 0.797993
-    - 0.275816
-    - 0.724327
-    - 0.229383
-    - 0.270736
-    - 0.220261
-    - 0.391348
-    - 0.663602
+    - 0.206545
+    - 0.31786
+    - 0.21322
+    - 0.169731
+    - 0.285488
+    - 0.491051
+    - 0.437411
+    - 0.35628
+    - 0.493874
   - - 0.859768
-    - 0.598571
-    - 0.520855
-    - 0.231064
-    - 0.080631
-    - 0.293604
-    - 0.232034
-    - 0.218285
-    - 0.546308
-    - 0.349216
+    - 0.457155
+    - 0.417029
+    - 0.195013
+    - 0.130463
+    - 0.525885
+    - 0.319099
+    - 0.46332
+    - 0.72296
+    - 0.574604

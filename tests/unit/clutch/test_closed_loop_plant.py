@@ -91,3 +91,36 @@ def test_touch_point_estimate_tracks_injected_drift(drift_mm: float) -> None:
     assert abs(estimates[-1] - (nominal + drift_mm)) <= 0.5
     # adaptation, not luck: the first estimate moved from nominal towards the drift
     assert np.sign(estimates[0] - nominal) == np.sign(drift_mm)
+
+
+def _full_pedal_drive_away(params) -> tuple[ClutchController, "object"]:
+    ctl = ClutchController(params, TABLE)
+    trace = run(ctl, plant_with_drift(), 5.0, lambda t: min(1.0, 2.0 * t), lambda t: DRIVE_AWAY_STATUS)
+    return ctl, trace
+
+
+def test_launch_intervention_holds_the_engine_and_hands_the_pedal_back() -> None:
+    """Full pedal at 2/s: with the launch torque intervention the engine stays near the hold speed
+    while slipping (without it, the same law lets it race far above), and after lock-up the pedal
+    limit rises back to the driver's pedal at the configured rate, never falling again."""
+    c = PARAMS.control
+    assert c.launch_torque_intervention
+    target = TABLE.cell(1.0, 2.0).target_speed_rad_s
+    ctl, trace = _full_pedal_drive_away(PARAMS)
+    slipping = [s.engine_speed_rad_s for s, o in zip(trace.states, trace.outputs) if o.phase == "SLIP_CONTROL"]
+    assert slipping and max(slipping) < target + 30.0
+    assert any(o.engine_intervention and o.accelerator_pedal_limit < 0.9 for o in trace.outputs)
+    assert trace.phases[-1] == "CLOSED" and not any(s.engine_stalled for s in trace.states)
+    assert ctl.engagement_time_s <= c.max_engagement_time_s
+    lock = next(i for i, s in enumerate(trace.states) if s.clutch_locked)
+    after = [o.accelerator_pedal_limit for o in trace.outputs[lock:]]
+    assert all(b >= a - 1e-12 for a, b in zip(after, after[1:]))
+    assert max(np.diff(after)) <= c.intervention_release_rate_per_s * c.control_period_s + 1e-9
+    assert after[-1] == 1.0 and not trace.outputs[-1].engine_intervention
+
+    free = replace(PARAMS, control=replace(c, launch_torque_intervention=False))
+    _, trace_free = _full_pedal_drive_away(free)
+    assert all(o.accelerator_pedal_limit == 1.0 for o in trace_free.outputs)
+    slipping_free = [s.engine_speed_rad_s for s, o in zip(trace_free.states, trace_free.outputs)
+                     if o.phase == "SLIP_CONTROL"]
+    assert max(slipping_free) > target + 100.0, "the counter-case: without it the engine flares"
