@@ -137,12 +137,30 @@ def _realtime_metrics(out_dir: Path, scenario: Path, layout: str, duration_s: fl
     return metrics
 
 
+def _machine_floor(duration_s: float) -> list[Metric]:
+    """The empty real-time loop (nodes/bench/machine_floor.py) on the idle machine, this run."""
+    result = subprocess.run([sys.executable, "-m", "nodes.bench.machine_floor", "--duration-s", str(duration_s)],
+                            cwd=ROOT, capture_output=True, text=True, timeout=duration_s + 120)
+    if result.returncode != 0:
+        raise RuntimeError(f"machine_floor failed with {result.returncode}: {result.stderr[-2000:]}")
+    floor = json.loads(result.stdout.strip().splitlines()[-1])
+    print(f"machine floor ({duration_s:g} s, empty FIFO loop): {floor['granted']}")
+    s = "graph"
+    return [report(s, "machine_floor_duration", duration_s, "s"),
+            report(s, "machine_floor_lateness_p99", floor["lateness_p99_ms"], "ms"),
+            report(s, "machine_floor_lateness_max", floor["lateness_max_ms"], "ms"),
+            report(s, "machine_floor_deadline_misses", floor["deadline_misses"], "cycles"),
+            report(s, "machine_floor_stalls_over_5ms", floor["stalls_over_5ms"], "count"),
+            report(s, "machine_floor_publish_100hz_jitter_p99", floor["publish_100hz_jitter_p99_ms"], "ms")]
+
+
 def run(out_dir: Path) -> list[Metric]:
     out_dir.mkdir(parents=True, exist_ok=True)
     duration_s = seconds(60.0, 12.0)
     scenario = _scenario(out_dir / "bench_scenario.yaml", duration_s)
     layouts = os.environ.get("OCTAVIA_BENCH_GRAPH_LAYOUTS", "separate composed").split()
-    metrics = [m for layout in layouts for m in _realtime_metrics(out_dir, scenario, layout, duration_s)]
+    metrics = _machine_floor(seconds(30.0, 5.0))
+    metrics += [m for layout in layouts for m in _realtime_metrics(out_dir, scenario, layout, duration_s)]
     # Reference: how fast the same graph steps in lockstep (sim s per wall s, start-up included).
     wall_s, _ = _run_graph(out_dir, _scenario(out_dir / "bench_lockstep.yaml", seconds(30.0, 8.0)), "lockstep", [])
     metrics.append(report("graph", "lockstep_speed_incl_startup", seconds(30.0, 8.0) / wall_s, "sim s / wall s"))

@@ -147,12 +147,16 @@ class LoopStats:
         if lateness_s > self.period_s:
             self.deadline_misses += 1
 
-    def summary(self) -> dict[str, float]:
-        jitter = [abs(i - self.period_s) for i in self.intervals_s]
+    def summary(self, recent: int | None = None) -> dict[str, float]:
+        """Percentiles over every sample, or over the last ``recent`` ones: sorting 60,000 samples
+        holds the GIL for tens of ms, which a periodic report on a real-time path must not do."""
+        lateness = self.lateness_s if recent is None else self.lateness_s[-recent:]
+        intervals = self.intervals_s if recent is None else self.intervals_s[-recent:]
+        jitter = [abs(i - self.period_s) for i in intervals]
         return {
             "cycles": self.cycles, "warmup_cycles_excluded": min(self.cycles, self.warmup_cycles), "overruns": self.overruns, "deadline_misses": self.deadline_misses,
-            "lateness_p50_ms": percentile(self.lateness_s, 50) * 1e3, "lateness_p99_ms": percentile(self.lateness_s, 99) * 1e3,
-            "lateness_max_ms": max(self.lateness_s, default=float("nan")) * 1e3,
+            "lateness_p50_ms": percentile(lateness, 50) * 1e3, "lateness_p99_ms": percentile(lateness, 99) * 1e3,
+            "lateness_max_ms": max(lateness, default=float("nan")) * 1e3,
             "period_jitter_p50_ms": percentile(jitter, 50) * 1e3, "period_jitter_p99_ms": percentile(jitter, 99) * 1e3,
             "period_jitter_max_ms": max(jitter, default=float("nan")) * 1e3,
         }

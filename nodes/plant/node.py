@@ -43,6 +43,7 @@ COMMAND_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, histo
 PEER_QOS = QoSProfile(depth=50, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
                       durability=DurabilityPolicy.TRANSIENT_LOCAL)
 PARTICIPANT_TOPICS = {"driver": "/driver/input", "clutch": "/clutch/command", "shift": "/shift/gear_command"}
+DIAGNOSTICS_RECENT_SAMPLES = 1000   # /diagnostics timing figures: over the last this many samples of each kind
 LATENCY_WARMUP_S = 1.0      # s of wall time after a source's first command: not in the latency statistics
 
 
@@ -325,13 +326,16 @@ class PlantNode(Node):
             self._publish_state()
             self.publish_stats.add(0.0, interval, time.perf_counter() - began)
 
-    def timing_summary(self) -> dict[str, float]:
+    def timing_summary(self, recent: int | None = None) -> dict[str, float]:
+        """Loop statistics over the whole run, or over the last ``recent`` samples of each list
+        (the 1 Hz /diagnostics: cheap enough not to stall the physics thread on the GIL)."""
         if self.cfg.clock_mode != "realtime":
             return {}
-        summary = {f"step_{k}": v for k, v in self.loop.stats.summary().items()}
-        summary.update({f"publish_{k}": v for k, v in self.publish_stats.summary().items()
+        summary = {f"step_{k}": v for k, v in self.loop.stats.summary(recent).items()}
+        summary.update({f"publish_{k}": v for k, v in self.publish_stats.summary(recent).items()
                         if k.startswith(("period_jitter", "cycles"))})
         for source, values in self.loop_latency_ms.items():
+            values = values if recent is None else values[-recent:]
             summary[f"latency_{source}_events"] = len(values)
             for q in (50, 99):
                 summary[f"latency_{source}_p{q}_ms"] = percentile(values, q)
@@ -380,7 +384,7 @@ class PlantNode(Node):
         values = {"sim_time_s": f"{state.time_s:.3f}", "clock_mode": self.cfg.clock_mode, "rejected_inputs": str(self.guard.rejected),
                   "out_of_step_commands": str(self.out_of_step),
                   "skipped_cycles": str(self.overruns), "stale_inputs": ",".join(sorted(self.stale_inputs))}
-        values.update({k: f"{v:.4g}" for k, v in self.timing_summary().items()})
+        values.update({k: f"{v:.4g}" for k, v in self.timing_summary(recent=DIAGNOSTICS_RECENT_SAMPLES).items()})
         status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
         array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()

@@ -1,6 +1,8 @@
 """PacedLoop against a fake clock: absolute deadlines (no drift), lateness, overruns, skips."""
 from __future__ import annotations
 
+import pytest
+
 from nodes.common.realtime import LoopStats, PacedLoop, percentile
 
 
@@ -120,3 +122,34 @@ def test_a_second_node_in_the_same_process_keeps_the_first_nodes_settings() -> N
                          cwd=repo).stdout.strip().splitlines()
     assert out[0] == "real-time settings already applied in this process (SCHED_FIFO 5): kept"
     assert out[1] in ("5", "refused")
+
+
+def test_loop_summary_over_recent_samples_only() -> None:
+    """The 1 Hz /diagnostics summary must not sort the whole run (it stalled the physics thread)."""
+    from nodes.common.realtime import LoopStats
+
+    stats = LoopStats(0.001, warmup_cycles=0)
+    for k in range(5000):
+        late = 0.010 if k < 4000 else 0.0001          # an old stall, then a quiet stretch
+        stats.add(late, 0.001, 0.0001)
+    assert stats.summary()["lateness_max_ms"] == pytest.approx(10.0)
+    recent = stats.summary(recent=1000)
+    assert recent["lateness_max_ms"] == pytest.approx(0.1) and recent["lateness_p99_ms"] == pytest.approx(0.1)
+    assert recent["cycles"] == 5000
+
+
+def test_machine_floor_prints_its_figures_and_refuses_a_bad_duration() -> None:
+    import json
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    repo = Path(__file__).resolve().parents[3]
+    out = subprocess.run([sys.executable, "-m", "nodes.bench.machine_floor", "--duration-s", "1"], cwd=repo,
+                         capture_output=True, text=True, timeout=60, check=True).stdout
+    floor = json.loads(out.strip().splitlines()[-1])
+    assert 500 <= floor["cycles"] <= 1001 and floor["expected_cycles"] == 1000.0
+    assert floor["lateness_max_ms"] >= floor["lateness_p99_ms"] >= 0.0 and "SCHED_FIFO" in floor["granted"]
+    bad = subprocess.run([sys.executable, "-m", "nodes.bench.machine_floor", "--duration-s", "0"], cwd=repo,
+                         capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "--duration-s 0.0: expected 1..3600" in bad.stderr
