@@ -110,45 +110,30 @@ class LeanExecutor(Executor):
             return
         if not self._context.ok():
             raise ExternalShutdownException()
-        ready = {kind: ws.get_ready_entities(kind) for kind in self._by_pointer}
+        ready = {kind: self._known(ws, kind) for kind in self._by_pointer}
         if self._guard.handle.pointer in ws.get_ready_entities("guard_condition"):
             self._dirty = True
         ready_waitables = [w for w in self._waitables if w.is_ready(ws)]   # before the next refill
-        for pointer in ready["timer"]:
-            timer = self._by_pointer["timer"].get(pointer)    # None: a waitable's or the executor's own
-            if timer is None:
-                continue
+        for timer in ready["timer"]:
             if timer.handle.is_timer_ready():     # rcl reports cancelled timers as ready
                 timer.handle.call_timer()
                 self._call(timer.callback)
-        for pointer in ready["subscription"]:
-            sub = self._by_pointer["subscription"].get(pointer)    # None: a waitable's or the executor's own
-            if sub is None:
-                continue
+        for sub in ready["subscription"]:
             msg_info = sub.handle.take_message(sub.msg_type, sub.raw)
             if msg_info is not None:
                 if sub._callback_type is sub.CallbackType.MessageOnly:
                     self._call(sub.callback, msg_info[0])
                 else:
                     self._call(sub.callback, *msg_info)
-        for pointer in ready["guard_condition"]:
-            guard = self._by_pointer["guard_condition"].get(pointer)    # None: a waitable's or the executor's own
-            if guard is None:
-                continue
+        for guard in ready["guard_condition"]:
             if guard.callback is not None:
                 self._call(guard.callback)
-        for pointer in ready["service"]:
-            srv = self._by_pointer["service"].get(pointer)    # None: a waitable's or the executor's own
-            if srv is None:
-                continue
+        for srv in ready["service"]:
             request, header = srv.handle.service_take_request(srv.srv_type.Request)
             if header is not None:
                 response = srv.callback(request, srv.srv_type.Response())
                 srv.send_response(response, header)
-        for pointer in ready["client"]:
-            client = self._by_pointer["client"].get(pointer)    # None: a waitable's or the executor's own
-            if client is None:
-                continue
+        for client in ready["client"]:
             header, response = client.handle.take_response(client.srv_type.Response)
             if header is not None:
                 try:
@@ -163,6 +148,11 @@ class LeanExecutor(Executor):
                 future._set_executor(self)
             self._start(Task(waitable.execute, (data,), executor=self))
         self._run_tasks()
+
+    def _known(self, ws: Any, kind: str) -> list[Any]:
+        """The nodes' ready entities of ``kind``; the rest (a waitable's, this executor's own) are skipped."""
+        known = self._by_pointer[kind]
+        return [known[p] for p in ws.get_ready_entities(kind) if p in known]
 
     def _call(self, callback: Any, *args: Any) -> None:
         result = callback(*args)
