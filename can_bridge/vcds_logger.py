@@ -45,8 +45,8 @@ def connect_with_retry(bus: can.BusABC, address: int, rx_id: int, timeout_s: flo
                 raise
 
 
-def read_group(client: Tp20Client, group: int) -> list[tuple[int, int, int]]:
-    answer = client.request(bytes((0x21, group)))
+def read_group(client: Tp20Client, group: int, timeout_s: float = 1.0) -> list[tuple[int, int, int]]:
+    answer = client.request(bytes((0x21, group)), timeout_s=timeout_s)
     if answer[0] == 0x7F:
         raise ProtocolError(f"group {group:03d} refused: {answer.hex(' ')}")
     number, entries = parse_group_answer(answer)
@@ -57,20 +57,20 @@ def read_group(client: Tp20Client, group: int) -> list[tuple[int, int, int]]:
 
 def log(bus: can.BusABC, address: int, groups: list[int], duration_s: float, output: Path,
         rx_id: int = 0x300, connect_timeout_s: float = 10.0, interval_s: float = 0.0,
-        stop: threading.Event | None = None) -> list[GroupRate]:
+        stop: threading.Event | None = None, response_timeout_s: float = 1.0) -> list[GroupRate]:
     """Poll ``groups`` round-robin for ``duration_s``; write the CSV; return the rates."""
     if not 1 <= len(groups) <= 3:
         raise ValueError(f"VCDS polls 1..3 groups at once, got {groups}")
     stop = stop or threading.Event()
     client = connect_with_retry(bus, address, rx_id, connect_timeout_s)
     try:
-        session = client.request(bytes((0x10, 0x89)))
+        session = client.request(bytes((0x10, 0x89)), timeout_s=response_timeout_s)
         if session[:1] != b"\x50":
             raise ProtocolError(f"diagnostic session refused: {session.hex(' ')}")
-        ident = client.request(bytes((0x1A, 0x9B)))
+        ident = client.request(bytes((0x1A, 0x9B)), timeout_s=response_timeout_s)
         part_number = ident[2:14].decode("ascii", "replace").strip() if ident[:1] == b"\x5a" else ""
         component = ident[14:34].decode("ascii", "replace").strip() if ident[:1] == b"\x5a" else ""
-        first = [read_group(client, g) for g in groups]
+        first = [read_group(client, g, response_timeout_s) for g in groups]
         columns = [GroupColumns(g, tuple(f"Field {i + 1}" for i in range(len(e))),
                                 tuple(FORMULA_UNITS[t] for t, _, _ in e)) for g, e in zip(groups, first)]
         counts = [0] * len(groups)
@@ -81,7 +81,7 @@ def log(bus: can.BusABC, address: int, groups: list[int], duration_s: float, out
                 round_start = time.monotonic()
                 samples = []
                 for i, group in enumerate(groups):
-                    entries = read_group(client, group)
+                    entries = read_group(client, group, response_timeout_s)
                     samples.append((time.monotonic() - start, [measuring_blocks.decode(*e) for e in entries]))
                     counts[i] += 1
                 writer.write_row(samples)
@@ -103,7 +103,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--rx-id", type=lambda s: int(s, 0), default=0x300, help="ID the ECU answers on")
     parser.add_argument("--interval", type=float, default=0.0, help="minimum seconds per round (0 = as fast as possible)")
     parser.add_argument("--connect-timeout", type=float, default=10.0)
+    parser.add_argument("--response-timeout", type=float, default=1.0,
+                        help="seconds to wait for each answer (a slow ECU, or one emulated under QEMU TCG)")
     args = parser.parse_args(argv)
+    if not 0.05 <= args.response_timeout <= 60.0:
+        parser.error(f"--response-timeout {args.response_timeout}: expected 0.05..60 s")
     try:
         groups = [int(g) for g in args.groups.split(",")]
         bus = open_bus(choose_bus(args.interface, args.channel, args.bitrate))
@@ -113,7 +117,7 @@ def main(argv: list[str] | None = None) -> None:
     with bus:
         try:
             rates = log(bus, args.address, groups, args.duration, args.output, args.rx_id,
-                        args.connect_timeout, args.interval)
+                        args.connect_timeout, args.interval, response_timeout_s=args.response_timeout)
         except (CanBridgeError, ValueError) as exc:
             print(f"vcds_logger: {exc}", file=sys.stderr)
             raise SystemExit(1) from exc

@@ -17,11 +17,14 @@ RECORD_S = 4.0
 # On socketcan the bridge hands its cyclic frames to the kernel's broadcast manager (BCM): every
 # alive-counter step must be +1 and natively the median cycle within 5 % of the DBC's. Debian 12's
 # kernel (6.1) re-arms the BCM timer at now + interval in its expiry handler, so every cycle also
-# carries the handler's latency: under QEMU TCG (with_vcan.sh's VM) ~0.9 ms, measured median
-# 10.95 ms for the 10 ms frames; there the bound is 15 %. (Paced from Python, the VM's emulated
-# cores sent only ~370 of the 740 frames/s, median 19.5 ms.)
+# carries the handler's latency under QEMU TCG (with_vcan.sh's VM): an *additive* excess, the
+# same on the 10, 20 and 25 ms frames, measured +0.4..+0.95 ms on a quiet host and +1.4..+1.9 ms
+# on a host that stalls the VM for 5-100 ms several times a second; the VM bound is therefore
+# DBC cycle + 2.5 ms. (Paced from Python, the VM's emulated cores sent only ~370 of the 740
+# frames/s, median 19.5 ms.)
 IN_VM = os.environ.get("WITH_VCAN") == "vm"
-CYCLE_BOUNDS = (0.95, 1.15) if IN_VM else (0.95, 1.05)
+CYCLE_BOUNDS = (0.95, 1.05)
+VM_REARM_EXCESS_MAX_S = 0.0025
 
 
 def _motor_1_span_s(log: Path) -> float:
@@ -101,8 +104,9 @@ def test_candump_log_of_the_bridge_matches_the_plant_state(procs, probe, can_uti
     assert float(latest(diagnostics, "can_bridge: extra")["own_broadcast_echoes"]) > 0, "kernel (BCM) path not used"
     low, high = CYCLE_BOUNDS
     for name, (median, cycle_s) in report.items():
-        assert low * cycle_s <= median <= high * cycle_s, \
-            f"{name}: median cycle {median * 1e3:.2f} ms, DBC {cycle_s * 1e3:.0f} ms (bounds {low}x..{high}x)"
+        upper = cycle_s + VM_REARM_EXCESS_MAX_S if IN_VM else high * cycle_s
+        assert low * cycle_s <= median <= upper, \
+            f"{name}: median cycle {median * 1e3:.2f} ms, DBC {cycle_s * 1e3:.0f} ms (bounds {low * cycle_s * 1e3:.2f}..{upper * 1e3:.2f} ms)"
     for fast, (m_fast, c_fast) in report.items():
         for slow, (m_slow, c_slow) in report.items():
             if c_slow >= 2 * c_fast:

@@ -3,6 +3,7 @@ in-process (can_bridge.tp20_tester) from the ABS, and the VCDS-style logger CLI 
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -11,6 +12,9 @@ import can
 import pytest
 
 pytestmark = [pytest.mark.vcan, pytest.mark.graph]
+# Each answer's deadline: VCDS's 1 s natively; in the QEMU TCG guest the ECU side is a Python
+# process several times slower, and one stall of the host (5-100 ms, several a second) more.
+RESPONSE_TIMEOUT_S = 5.0 if os.environ.get("WITH_VCAN") == "vm" else 1.0
 
 
 def test_measuring_blocks_over_vcan_match_the_plant_state(procs, probe, tmp_path: Path):
@@ -38,7 +42,7 @@ def test_measuring_blocks_over_vcan_match_the_plant_state(procs, probe, tmp_path
         client = connect_with_retry(bus, 0x03, 0x300, timeout_s=60.0)
         try:
             # Deadlines for QEMU TCG: the ECU side is a Python process several times slower there.
-            wheels = [measuring_blocks.decode(*entry) for entry in read_group(client, 1)]
+            wheels = [measuring_blocks.decode(*entry) for entry in read_group(client, 1, RESPONSE_TIMEOUT_S)]
         finally:
             client.close()
     assert wheels == pytest.approx([WHEEL_KM_H[k] for k in ("fl", "fr", "rl", "rr")], abs=0.011)
@@ -46,6 +50,7 @@ def test_measuring_blocks_over_vcan_match_the_plant_state(procs, probe, tmp_path
     csv_path = tmp_path / "engine.csv"
     logger = subprocess.run([sys.executable, "-m", "can_bridge.vcds_logger", "-i", "socketcan", "-c", "vcan0",
                              "--address", "01", "--groups", "1,2", "--duration", "3", "--connect-timeout", "60",
+                             "--response-timeout", str(RESPONSE_TIMEOUT_S),
                              "--output", str(csv_path)], env=procs.env, capture_output=True, text=True, timeout=300)
     assert logger.returncode == 0, logger.stderr
     rates = [json.loads(line) for line in logger.stdout.splitlines() if line.startswith("{")]
