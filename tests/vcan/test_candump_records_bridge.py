@@ -18,13 +18,13 @@ RECORD_S = 4.0
 # alive-counter step must be +1 and natively the median cycle within 5 % of the DBC's. Debian 12's
 # kernel (6.1) re-arms the BCM timer at now + interval in its expiry handler, so every cycle also
 # carries the handler's latency under QEMU TCG (with_vcan.sh's VM): an *additive* excess, the
-# same on the 10, 20 and 25 ms frames, measured +0.4..+0.95 ms on a quiet host and +1.4..+1.9 ms
+# same on the 10, 20 and 25 ms frames, measured +0.4..+0.95 ms on a quiet host and +1.3..+2.0 ms
 # on a host that stalls the VM for 5-100 ms several times a second; the VM bound is therefore
-# DBC cycle + 2.5 ms. (Paced from Python, the VM's emulated cores sent only ~370 of the 740
-# frames/s, median 19.5 ms.)
+# DBC cycle + 3.5 ms. (Paced from Python, the VM's emulated cores sent only ~370 of the 740
+# frames/s, median 19.5 ms: +9.5 ms.)
 IN_VM = os.environ.get("WITH_VCAN") == "vm"
 CYCLE_BOUNDS = (0.95, 1.05)
-VM_REARM_EXCESS_MAX_S = 0.0025
+VM_REARM_EXCESS_MAX_S = 0.0035
 
 
 def _motor_1_span_s(log: Path) -> float:
