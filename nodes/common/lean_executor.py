@@ -3,9 +3,9 @@
 Why: rclpy's SingleThreadedExecutor rebuilds the whole wait set in Python for every wait, wraps
 every callback in a Task and coroutine, and triggers its own guard condition twice per callback,
 so the next wait returns at once and rebuilds again. Measured here (rclpy Jazzy, one message per
-spin): ~100 us of CPU per message with one node, ~200 us with four; with the graph's ~10
-callbacks per 10 ms per process that is 20-40 % of a core per node process, which is what the
-HIL graph's latency tails were made of (see README, Performance). This executor builds the wait
+spin): 100-170 us of CPU per message with one node, 190-300 us with four (this executor: 27 and
+66 us); with the graph's ~10 callbacks per 10 ms per process that was 20-40 % of a core per node
+process (the plant's executor thread: ~44 %, now ~8 %). This executor builds the wait
 set once (again only when a node's entities change), refills it each wait (cheap C calls) and
 runs ready callbacks in place. Same semantics for a single thread: timers, subscriptions,
 services, clients, guard conditions, waitables (QoS events) and tasks; callback groups need no
