@@ -20,6 +20,7 @@ import time
 from pathlib import Path
 
 from nodes.bench.durations import seconds
+from nodes.bench.host_steal import steal_ms
 from nodes.common.realtime import percentile
 from nodes.common.results import Metric, check, report
 
@@ -94,8 +95,10 @@ def _realtime_metrics(out_dir: Path, scenario: Path, layout: str, duration_s: fl
     compose = ["--compose", COMPOSED] if layout == "composed" else []
     node_files = {name: out_dir / f"{name}_timing_{layout}.json" for name in ("clutch", "shift")}
     node_sets = [arg for name, path in node_files.items() for arg in ("--set", f"{name}.timing_stats_file={path}")]
+    steal_before_ms = steal_ms()
     _run_graph(out_dir, scenario, "realtime", ["--set", f"plant.timing_stats_file={stats_file}", *node_sets, *compose,
                                                *overrides], tag=layout)
+    steal_run_ms = steal_ms() - steal_before_ms
     timing = json.loads(stats_file.read_text())
     s = "graph" if layout == "separate" else "graph_composed"
     metrics = [
@@ -107,6 +110,7 @@ def _realtime_metrics(out_dir: Path, scenario: Path, layout: str, duration_s: fl
         report(s, "physics_step_deadline_misses", timing["step_deadline_misses"], "cycles"),
         report(s, "physics_step_lateness_p99", timing["step_lateness_p99_ms"], "ms"),
         report(s, "physics_step_lateness_max", timing["step_lateness_max_ms"], "ms"),
+        report(s, "host_steal_during_run", steal_run_ms, "ms (all vCPUs, start-up included)"),
     ]
     for source in ("clutch", "shift"):
         values = timing["latency_ms"][source]
@@ -139,8 +143,10 @@ def _realtime_metrics(out_dir: Path, scenario: Path, layout: str, duration_s: fl
 
 def _machine_floor(duration_s: float) -> list[Metric]:
     """The empty real-time loop (nodes/bench/machine_floor.py) on the idle machine, this run."""
+    steal_before_ms = steal_ms()
     result = subprocess.run([sys.executable, "-m", "nodes.bench.machine_floor", "--duration-s", str(duration_s)],
                             cwd=ROOT, capture_output=True, text=True, timeout=duration_s + 120)
+    steal_run_ms = steal_ms() - steal_before_ms
     if result.returncode != 0:
         raise RuntimeError(f"machine_floor failed with {result.returncode}: {result.stderr[-2000:]}")
     floor = json.loads(result.stdout.strip().splitlines()[-1])
@@ -151,7 +157,8 @@ def _machine_floor(duration_s: float) -> list[Metric]:
             report(s, "machine_floor_lateness_max", floor["lateness_max_ms"], "ms"),
             report(s, "machine_floor_deadline_misses", floor["deadline_misses"], "cycles"),
             report(s, "machine_floor_stalls_over_5ms", floor["stalls_over_5ms"], "count"),
-            report(s, "machine_floor_publish_100hz_jitter_p99", floor["publish_100hz_jitter_p99_ms"], "ms")]
+            report(s, "machine_floor_publish_100hz_jitter_p99", floor["publish_100hz_jitter_p99_ms"], "ms"),
+            report(s, "machine_floor_host_steal", steal_run_ms, "ms (all vCPUs)")]
 
 
 def run(out_dir: Path) -> list[Metric]:

@@ -131,10 +131,12 @@ class LoopStats:
     deadline_misses: int = 0          # started later than one period after its deadline
     lateness_s: list[float] = field(default_factory=list)    # start - deadline, per cycle
     intervals_s: list[float] = field(default_factory=list)   # start_k - start_{k-1}
+    late_starts: list[tuple[float, float]] = field(default_factory=list)  # (start on the loop clock, lateness) of each miss
     max_samples: int = 200_000
     warmup_cycles: int = 100          # start-up (first DDS matches, caches) is not the steady state
 
-    def add(self, lateness_s: float, interval_s: float | None, duration_s: float) -> None:
+    def add(self, lateness_s: float, interval_s: float | None, duration_s: float,
+            started_s: float | None = None) -> None:
         self.cycles += 1
         if self.cycles <= self.warmup_cycles:
             return
@@ -146,6 +148,8 @@ class LoopStats:
             self.overruns += 1
         if lateness_s > self.period_s:
             self.deadline_misses += 1
+            if len(self.late_starts) < 10_000 and started_s is not None:
+                self.late_starts.append((started_s, lateness_s))
 
     def summary(self, recent: int | None = None) -> dict[str, float]:
         """Percentiles over every sample, or over the last ``recent`` ones: sorting 60,000 samples
@@ -208,7 +212,8 @@ class PacedLoop:
                 self.error = error
                 break
             finished = self.clock()
-            self.stats.add(began - deadline, None if previous_start is None else began - previous_start, finished - began)
+            self.stats.add(began - deadline, None if previous_start is None else began - previous_start, finished - began,
+                           began)
             previous_start = began
             k += 1
             if finished - deadline > self.period_s:      # behind by more than a cycle: skip, don't burst

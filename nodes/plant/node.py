@@ -91,6 +91,8 @@ class PlantNodeConfig:
             raise NodeParamError("initial_speed_m_s", self.initial_speed_m_s, "0..60")
         if not 0.0 <= self.stale_brake_pedal <= 1.0:
             raise NodeParamError("stale_brake_pedal", self.stale_brake_pedal, "0..1")
+        if not 0 <= self.rt_fifo_priority <= 99:
+            raise NodeParamError("rt_fifo_priority", self.rt_fifo_priority, "0..99 (0 = don't ask)")
         if not 0.0 <= self.rt_spin_s <= 0.001:
             raise NodeParamError("rt_spin_s", self.rt_spin_s, "0..0.001 s")
 
@@ -354,6 +356,7 @@ class PlantNode(Node):
                 with open(self.cfg.timing_stats_file, "w", encoding="utf-8") as handle:
                     json.dump({**self.timing_summary(), "skipped_cycles": self.overruns,
                                "step_lateness_s": self.loop.stats.lateness_s,
+                               "step_late_starts_monotonic_s": self.loop.stats.late_starts,
                                "publish_intervals_s": self.publish_stats.intervals_s,
                                "latency_ms": self.loop_latency_ms, "receipt_latency_ms": self.receipt_latency_ms}, handle)
 

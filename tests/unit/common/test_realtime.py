@@ -148,8 +148,18 @@ def test_machine_floor_prints_its_figures_and_refuses_a_bad_duration() -> None:
     out = subprocess.run([sys.executable, "-m", "nodes.bench.machine_floor", "--duration-s", "1"], cwd=repo,
                          capture_output=True, text=True, timeout=60, check=True).stdout
     floor = json.loads(out.strip().splitlines()[-1])
-    assert 500 <= floor["cycles"] <= 1001 and floor["expected_cycles"] == 1000.0
+    # the loop runs until the sleeping main thread wakes and stops it: a few cycles past 1 s
+    assert 500 <= floor["cycles"] <= 1100 and floor["expected_cycles"] == 1000.0
     assert floor["lateness_max_ms"] >= floor["lateness_p99_ms"] >= 0.0 and "SCHED_FIFO" in floor["granted"]
     bad = subprocess.run([sys.executable, "-m", "nodes.bench.machine_floor", "--duration-s", "0"], cwd=repo,
                          capture_output=True, text=True, timeout=60)
     assert bad.returncode == 2 and "--duration-s 0.0: expected 1..3600" in bad.stderr
+
+
+def test_late_starts_are_kept_with_their_time() -> None:
+    """Each deadline miss keeps when it happened, so misses can be matched to host steal time."""
+    stats = LoopStats(0.001, warmup_cycles=0)
+    stats.add(0.0001, None, 0.0002, started_s=10.0)
+    stats.add(0.004, 0.001, 0.0002, started_s=10.005)
+    assert stats.deadline_misses == 1 and stats.late_starts == [(10.005, 0.004)]
+
