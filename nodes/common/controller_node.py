@@ -114,5 +114,9 @@ class ControllerNode(Node):
                 json.dump({"state_age_ms": self.state_age_ms, "callback_ms": self.callback_ms}, handle)
 
     def _publish(self, command: Any, status: Any) -> None:
-        self.status_pub.publish(status)   # status first: peers may wait on it for the next step
+        if self.clock_mode == "realtime":     # the command is the closed loop's path: it goes first
+            self.command_pub.publish(command)
+            self.status_pub.publish(status)
+            return
+        self.status_pub.publish(status)   # lockstep: status first, peers may wait on it for the next step
         self.command_pub.publish(command)

@@ -115,12 +115,18 @@ def _set_fifo_all_threads(priority: int) -> int:
     return count
 
 
-def percentile(values: list[float], q: float) -> float:
+def percentiles(values: list[float], qs: tuple[float, ...]) -> list[float]:
+    """Nearest-rank percentiles with one sort (NaN for no values): the plant's 1 Hz /diagnostics
+    computes them while the physics thread waits for the GIL."""
     if not values:
-        return float("nan")
+        return [float("nan")] * len(qs)
     ordered = sorted(values)
-    index = min(len(ordered) - 1, max(0, round(q / 100.0 * (len(ordered) - 1))))
-    return ordered[index]
+    last = len(ordered) - 1
+    return [ordered[min(last, max(0, round(q / 100.0 * last)))] for q in qs]
+
+
+def percentile(values: list[float], q: float) -> float:
+    return percentiles(values, (q,))[0]
 
 
 @dataclass
@@ -156,13 +162,14 @@ class LoopStats:
         holds the GIL for tens of ms, which a periodic report on a real-time path must not do."""
         lateness = self.lateness_s if recent is None else self.lateness_s[-recent:]
         intervals = self.intervals_s if recent is None else self.intervals_s[-recent:]
-        jitter = [abs(i - self.period_s) for i in intervals]
+        period = self.period_s
+        late_p50, late_p99, late_max = percentiles(lateness, (50, 99, 100))
+        jitter_p50, jitter_p99, jitter_max = percentiles([abs(i - period) for i in intervals], (50, 99, 100))
         return {
             "cycles": self.cycles, "warmup_cycles_excluded": min(self.cycles, self.warmup_cycles), "overruns": self.overruns, "deadline_misses": self.deadline_misses,
-            "lateness_p50_ms": percentile(lateness, 50) * 1e3, "lateness_p99_ms": percentile(lateness, 99) * 1e3,
-            "lateness_max_ms": max(lateness, default=float("nan")) * 1e3,
-            "period_jitter_p50_ms": percentile(jitter, 50) * 1e3, "period_jitter_p99_ms": percentile(jitter, 99) * 1e3,
-            "period_jitter_max_ms": max(jitter, default=float("nan")) * 1e3,
+            "lateness_p50_ms": late_p50 * 1e3, "lateness_p99_ms": late_p99 * 1e3, "lateness_max_ms": late_max * 1e3,
+            "period_jitter_p50_ms": jitter_p50 * 1e3, "period_jitter_p99_ms": jitter_p99 * 1e3,
+            "period_jitter_max_ms": jitter_max * 1e3,
         }
 
 

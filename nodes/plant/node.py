@@ -28,7 +28,7 @@ from octavia_hil_interfaces.msg import ClutchCommand, DriverInput, GearCommand, 
 
 from nodes.common.convert import fill_msg, finite_numbers, ns_to_stamp, stamp_to_ns  # noqa: E402
 from nodes.common.lockstep import LockstepGate  # noqa: E402
-from nodes.common.realtime import LoopStats, PacedLoop, RealtimeRequest, apply_realtime, percentile  # noqa: E402
+from nodes.common.realtime import LoopStats, PacedLoop, RealtimeRequest, apply_realtime, percentiles  # noqa: E402
 from nodes.common.ros_main import NodeSpec, run_node  # noqa: E402
 from nodes.common.node_params import NodeParamError, declare_and_read  # noqa: E402
 from nodes.plant.model import PlantModel  # noqa: E402
@@ -340,9 +340,8 @@ class PlantNode(Node):
         for source, values in self.loop_latency_ms.items():
             values = values if recent is None else values[-recent:]
             summary[f"latency_{source}_events"] = len(values)
-            for q in (50, 99):
-                summary[f"latency_{source}_p{q}_ms"] = percentile(values, q)
-            summary[f"latency_{source}_max_ms"] = max(values, default=float("nan"))
+            (summary[f"latency_{source}_p50_ms"], summary[f"latency_{source}_p99_ms"],
+             summary[f"latency_{source}_max_ms"]) = percentiles(values, (50, 99, 100))
             summary[f"latency_{source}_warmup_events"] = self.latency_warmup_events[source]
             summary[f"latency_{source}_warmup_receipt_max_ms"] = self.latency_warmup_max_ms[source]
         return summary
