@@ -32,6 +32,7 @@ SUITES: dict[str, dict[str, str]] = {
         "plant": "nodes.plant.bench",
         "can": "nodes.bench.can_bench",
         "graph": "nodes.bench.graph_bench",
+        "shift": "nodes.bench.shift_bench",
         "vcan_replay": "nodes.bench.vcan_replay",
     },
 }
