@@ -102,7 +102,22 @@ def receive_load_metrics(duration_s: float = 60.0, rate_hz: float = FULL_LOAD_FR
 
 
 def tx_jitter_metrics(duration_s: float = 10.0) -> list[Metric]:
-    """Lateness of the 10 ms frames of the broadcaster sending over the embedded bus."""
+    """Lateness of the 10 ms frames of the broadcaster sending over the embedded bus, measured in a
+    child process: its SCHED_FIFO, PM QoS and GC settings are per process and are inherited by
+    children, so taken here they would also hold for every graph the bench starts afterwards."""
+    result = subprocess.run([sys.executable, "-m", "can_bridge.bench", "--tx-jitter-only", "--jitter-duration",
+                             str(duration_s)], cwd=REPO, capture_output=True, text=True, timeout=duration_s + 120)
+    if result.returncode != 0:
+        raise RuntimeError(f"tx jitter bench failed with {result.returncode}: {result.stderr[-2000:]}")
+    lines = result.stdout.strip().splitlines()
+    for line in lines:
+        if not line.startswith("{"):
+            print(line)
+    return [Metric(**{**record, "value": float("nan") if record["value"] is None else record["value"]})
+            for record in map(json.loads, (line for line in lines if line.startswith("{")))]
+
+
+def _tx_jitter_in_this_process(duration_s: float) -> list[Metric]:
     codec = DbcCodec()
     ten_ms = {s.name for s in codec.specs if abs(s.cycle_time_s - 0.010) < 1e-9}
     lateness: list[float] = []
@@ -139,7 +154,12 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--jitter-duration", type=float, default=10.0)
     parser.add_argument("--rate", type=float, default=FULL_LOAD_FRAMES_S)
     parser.add_argument("--send", metavar="URL", help="sender role (used by receive_load_metrics)")
+    parser.add_argument("--tx-jitter-only", action="store_true", help="child role (used by tx_jitter_metrics)")
     args = parser.parse_args(argv)
+    if args.tx_jitter_only:
+        for metric in _tx_jitter_in_this_process(args.jitter_duration):
+            print(metric.to_json())
+        return
     if args.send:
         print(json.dumps({"sent": paced_send(args.send, args.rate, args.duration)}))
         return

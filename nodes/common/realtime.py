@@ -46,7 +46,9 @@ def apply_realtime(request: RealtimeRequest) -> list[str]:
     notes = []
     if request.fifo_priority > 0:
         try:
-            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(request.fifo_priority))
+            # RESET_ON_FORK: a process this one starts (a bench's graph, a tool) begins SCHED_OTHER
+            # instead of inheriting the priority and competing with the plant's loop.
+            os.sched_setscheduler(0, os.SCHED_FIFO | os.SCHED_RESET_ON_FORK, os.sched_param(request.fifo_priority))
             others = _set_fifo_all_threads(request.fifo_priority)
             notes.append(f"SCHED_FIFO priority {request.fifo_priority}: granted "
                          f"(this thread and {others} running threads, e.g. the DDS receive threads)")
@@ -108,7 +110,7 @@ def _set_fifo_all_threads(priority: int) -> int:
         if tid == me:
             continue
         try:
-            os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(priority))
+            os.sched_setscheduler(tid, os.SCHED_FIFO | os.SCHED_RESET_ON_FORK, os.sched_param(priority))
             count += 1
         except ProcessLookupError:      # the thread ended meanwhile
             continue

@@ -70,7 +70,8 @@ def test_fifo_reaches_threads_that_already_run() -> None:
         notes = apply_realtime(RealtimeRequest(fifo_priority=5, lock_memory=False, freeze_gc=False))
         print(notes[0])
         granted = "granted" in notes[0]
-        print("FIFO" if os.sched_getscheduler(tid[0]) == os.SCHED_FIFO else "OTHER", "granted" if granted else "refused")
+        policy = os.sched_getscheduler(tid[0])
+        print("FIFO" if policy & ~os.SCHED_RESET_ON_FORK == os.SCHED_FIFO else "OTHER", "granted" if granted else "refused")
         stop.set(); t.join()
     """)
     from pathlib import Path
@@ -163,3 +164,27 @@ def test_late_starts_are_kept_with_their_time() -> None:
     stats.add(0.004, 0.001, 0.0002, started_s=10.005)
     assert stats.deadline_misses == 1 and stats.late_starts == [(10.005, 0.004)]
 
+
+
+def test_a_real_time_process_starts_its_children_without_its_priority() -> None:
+    """A bench that took SCHED_FIFO once must not hand it to every graph it starts afterwards
+    (all nodes at FIFO 50 crowded out the controllers: state -> gear command p99 3.9 ms)."""
+    import subprocess
+    import sys
+    import textwrap
+    from pathlib import Path
+
+    code = textwrap.dedent("""
+        import os, subprocess, sys
+        from nodes.common.realtime import RealtimeRequest, apply_realtime
+        notes = apply_realtime(RealtimeRequest(fifo_priority=5, lock_memory=False, freeze_gc=False, cpu_dma_latency_us=-1))
+        child = subprocess.run([sys.executable, "-c", "import os; print(os.sched_getscheduler(0))"],
+                               capture_output=True, text=True, check=True).stdout.strip()
+        print("granted" if "granted" in notes[0] else "refused", child, int(child) == os.SCHED_OTHER)
+    """)
+    repo = Path(__file__).resolve().parents[3]
+    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True,
+                         cwd=repo).stdout.strip().splitlines()[-1]
+    if out.startswith("refused"):
+        pytest.skip("SCHED_FIFO not permitted here")
+    assert out.endswith("True"), out

@@ -1,0 +1,19 @@
+"""The transmit-jitter bench takes its real-time settings in a child process, so the bench process
+(and every graph it starts later, which would inherit SCHED_FIFO) stays as it was."""
+from __future__ import annotations
+
+import os
+
+from can_bridge.bench import tx_jitter_metrics
+
+
+def test_tx_jitter_runs_in_a_child_and_reports_every_figure() -> None:
+    policy_before = os.sched_getscheduler(0)
+    metrics = {m.metric: m for m in tx_jitter_metrics(1.0)}
+    assert os.sched_getscheduler(0) == policy_before
+    assert set(metrics) == {"tx_jitter_p50", "tx_jitter_p99", "tx_jitter_max", "tx_skipped_cycles", "tx_frames_10ms"}
+    # 1 s of the five 10 ms frames: every cycle is sent or counted as skipped
+    cycles = metrics["tx_frames_10ms"].value + metrics["tx_skipped_cycles"].value
+    assert 450 <= cycles <= 510, cycles
+    assert metrics["tx_jitter_max"].value >= metrics["tx_jitter_p99"].value >= 0.0
+    assert metrics["tx_jitter_p99"].target == "<= 1"
