@@ -46,9 +46,9 @@ def apply_realtime(request: RealtimeRequest) -> list[str]:
     notes = []
     if request.fifo_priority > 0:
         try:
-            # RESET_ON_FORK: a process this one starts (a bench's graph, a tool) begins SCHED_OTHER
-            # instead of inheriting the priority and competing with the plant's loop.
-            os.sched_setscheduler(0, os.SCHED_FIFO | os.SCHED_RESET_ON_FORK, os.sched_param(request.fifo_priority))
+            # (not RESET_ON_FORK: the kernel applies it to new threads too, so the plant's physics
+            # thread, started later, ran SCHED_OTHER: 5,237 skipped cycles in 60 s)
+            os.sched_setscheduler(0, os.SCHED_FIFO, os.sched_param(request.fifo_priority))
             others = _set_fifo_all_threads(request.fifo_priority)
             notes.append(f"SCHED_FIFO priority {request.fifo_priority}: granted "
                          f"(this thread and {others} running threads, e.g. the DDS receive threads)")
@@ -84,6 +84,21 @@ def apply_realtime(request: RealtimeRequest) -> list[str]:
     return notes
 
 
+def drop_inherited_realtime() -> str | None:
+    """A launcher started from a real-time process inherits SCHED_FIFO and would hand it to every
+    node, the monitor and the CAN bridge too, crowding out the controllers; each node asks for
+    what it needs itself. Returns a note when something was dropped."""
+    try:
+        policy = os.sched_getscheduler(0) & ~getattr(os, "SCHED_RESET_ON_FORK", 0)
+        if policy not in (os.SCHED_FIFO, os.SCHED_RR):
+            return None
+        priority = os.sched_getparam(0).sched_priority
+        os.sched_setscheduler(0, os.SCHED_OTHER, os.sched_param(0))
+    except OSError as error:
+        return f"inherited real-time scheduling could not be dropped ({error.strerror})"
+    return f"inherited SCHED_{'FIFO' if policy == os.SCHED_FIFO else 'RR'} {priority} dropped: nodes ask for their own"
+
+
 _PM_QOS_FDS: list[int] = []      # open for the process's life: closing the file drops the request
 
 
@@ -110,7 +125,7 @@ def _set_fifo_all_threads(priority: int) -> int:
         if tid == me:
             continue
         try:
-            os.sched_setscheduler(tid, os.SCHED_FIFO | os.SCHED_RESET_ON_FORK, os.sched_param(priority))
+            os.sched_setscheduler(tid, os.SCHED_FIFO, os.sched_param(priority))
             count += 1
         except ProcessLookupError:      # the thread ended meanwhile
             continue

@@ -20,6 +20,7 @@ from pathlib import Path
 
 import yaml
 
+from nodes.common.realtime import drop_inherited_realtime
 from nodes.common.ros_env import apply_process_defaults
 from nodes.driver.scenario import ScenarioError, load_scenario
 from nodes.launch.supervisor import Supervisor
@@ -139,6 +140,9 @@ def processes(nodes: dict[str, str], compose: str) -> dict[str, tuple[list[str],
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
     discovery = apply_process_defaults()
+    dropped = drop_inherited_realtime()
+    if dropped:
+        print(f"run_hil: {dropped}")
     try:
         scenario = load_scenario(args.scenario)
     except ScenarioError as error:

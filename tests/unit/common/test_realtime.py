@@ -166,25 +166,33 @@ def test_late_starts_are_kept_with_their_time() -> None:
 
 
 
-def test_a_real_time_process_starts_its_children_without_its_priority() -> None:
-    """A bench that took SCHED_FIFO once must not hand it to every graph it starts afterwards
-    (all nodes at FIFO 50 crowded out the controllers: state -> gear command p99 3.9 ms)."""
+
+def test_threads_started_later_are_real_time_and_a_launcher_drops_what_it_inherited() -> None:
+    """The plant's physics thread starts after apply_realtime and must run SCHED_FIFO (with
+    RESET_ON_FORK it ran SCHED_OTHER: 5,237 skipped cycles). A launcher (run_hil) started by a
+    real-time process drops the inherited priority, so the monitor and bridge don't get it.
+    Child process: the test runner never becomes real-time."""
     import subprocess
     import sys
     import textwrap
     from pathlib import Path
 
     code = textwrap.dedent("""
-        import os, subprocess, sys
+        import os, subprocess, sys, threading
         from nodes.common.realtime import RealtimeRequest, apply_realtime
         notes = apply_realtime(RealtimeRequest(fifo_priority=5, lock_memory=False, freeze_gc=False, cpu_dma_latency_us=-1))
-        child = subprocess.run([sys.executable, "-c", "import os; print(os.sched_getscheduler(0))"],
-                               capture_output=True, text=True, check=True).stdout.strip()
-        print("granted" if "granted" in notes[0] else "refused", child, int(child) == os.SCHED_OTHER)
+        seen = []
+        t = threading.Thread(target=lambda: seen.append(os.sched_getscheduler(0))); t.start(); t.join()
+        launcher = ("from nodes.common.realtime import drop_inherited_realtime; import os; "
+                    "print(drop_inherited_realtime()); print(os.sched_getscheduler(0))")
+        out = subprocess.run([sys.executable, "-c", launcher], capture_output=True, text=True, check=True).stdout
+        print("granted" if "granted" in notes[0] else "refused", seen[0] == os.SCHED_FIFO)
+        print(out.strip().replace(chr(10), " / "))
     """)
     repo = Path(__file__).resolve().parents[3]
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=60, check=True,
-                         cwd=repo).stdout.strip().splitlines()[-1]
-    if out.startswith("refused"):
+                         cwd=repo).stdout.strip().splitlines()
+    if out[0].startswith("refused"):
         pytest.skip("SCHED_FIFO not permitted here")
-    assert out.endswith("True"), out
+    assert out[0] == "granted True", "a thread started after apply_realtime runs SCHED_FIFO"
+    assert out[1] == "inherited SCHED_FIFO 5 dropped: nodes ask for their own / 0"
