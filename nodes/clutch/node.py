@@ -28,6 +28,7 @@ class ClutchNodeConfig:
     clock_mode: str = "lockstep"
     peer_timeout_s: float = 2.0
     timing_stats_file: str = ""   # realtime: state age on arrival and callback duration as JSON at exit
+    rt_fifo_priority: int = 40      # realtime: SCHED_FIFO priority, below the plant (50) and the shift node (41)
 
 
 class ClutchNode(ControllerNode):
@@ -37,7 +38,7 @@ class ClutchNode(ControllerNode):
         self.controller = ClutchController(load_params(self.cfg.config_file),
                                            RegulationTable.from_yaml(self.cfg.regulation_table_file))
         self.setup_controller(clock_mode=self.cfg.clock_mode, peer_timeout_s=self.cfg.peer_timeout_s,
-                              timing_stats_file=self.cfg.timing_stats_file,
+                              timing_stats_file=self.cfg.timing_stats_file, rt_fifo_priority=self.cfg.rt_fifo_priority,
                               state_type=PlantStateMsg,
                               peers={"driver": ("/driver/input", DriverInput), "shift": ("/shift/status", ShiftStatus)},
                               command=("/clutch/command", ClutchCommand), status=("/clutch/status", ClutchStatus))

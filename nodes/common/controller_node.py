@@ -26,11 +26,13 @@ class ControllerNode(Node):
 
     def setup_controller(self, *, clock_mode: str, peer_timeout_s: float, state_type: type,
                          peers: dict[str, tuple[str, type]], command: tuple[str, type], status: tuple[str, type],
-                         timing_stats_file: str = "") -> None:
+                         timing_stats_file: str = "", rt_fifo_priority: int = 40) -> None:
         if clock_mode not in ("lockstep", "realtime"):
             raise NodeParamError("clock_mode", clock_mode, "'lockstep' or 'realtime'")
         if not 0.05 <= peer_timeout_s <= 600:
             raise NodeParamError("peer_timeout_s", peer_timeout_s, "0.05..600")
+        if not 0 <= rt_fifo_priority <= 99:
+            raise NodeParamError("rt_fifo_priority", rt_fifo_priority, "0..99 (0 = don't ask)")
         self.clock_mode = clock_mode
         # realtime: where a state's time goes inside this node (the plant measures the whole loop):
         # its age on arrival (publication -> this callback) and the callback's own duration
@@ -39,7 +41,7 @@ class ControllerNode(Node):
         self.callback_ms: list[float] = []
         self._first_state_wall_s: float | None = None
         if clock_mode == "realtime":   # below the plant's priority: the plant keeps time
-            for note in apply_realtime(RealtimeRequest(fifo_priority=40, lock_memory=True, freeze_gc=True,
+            for note in apply_realtime(RealtimeRequest(fifo_priority=rt_fifo_priority, lock_memory=True, freeze_gc=True,
                                                        disable_gc=False)):
                 self.get_logger().info(f"real-time: {note}")
         self.sync = PeerSync(tuple(peers), peer_timeout_s)

@@ -159,7 +159,16 @@ class PlantNode(Node):
         self.create_subscription(DriverInput, "/driver/input", self._on_driver, COMMAND_QOS)
         self.create_subscription(ClutchCommand, "/clutch/command", self._on_clutch, COMMAND_QOS)
         self.create_subscription(GearCommand, "/shift/gear_command", self._on_gear, COMMAND_QOS)
-        self.create_timer(1.0, self._publish_diagnostics)
+        if self.cfg.clock_mode == "lockstep":
+            self.create_timer(1.0, self._publish_diagnostics)
+        else:
+            # Real time: the physics thread asks for /diagnostics right after every 100th state it
+            # publishes, so the report's GIL time (~0.5 ms) falls in the 10 ms before the next one;
+            # a 1 s timer has a fixed phase to the publish grid and, in some runs, landed just before
+            # a publish each second (publish jitter p99 ~1-2 ms in those runs, 0.07 ms in others).
+            self.diagnostics_due = self.create_guard_condition(self._publish_diagnostics)
+            self.publishes_per_diagnostics = self.cfg.publish_rate_hz
+            self.diagnostics_requested_at_publish = 0
 
         if self.cfg.clock_mode == "lockstep":
             self.clock_pub = self.create_publisher(Clock, "/clock", COMMAND_QOS)
@@ -328,6 +337,9 @@ class PlantNode(Node):
             self.last_publish_s = began
             self._publish_state()
             self.publish_stats.add(0.0, interval, time.perf_counter() - began)
+            if self.publish_stats.cycles % self.publishes_per_diagnostics == 0:
+                self.diagnostics_requested_at_publish = self.publish_stats.cycles
+                self.diagnostics_due.trigger()
 
     def timing_summary(self, recent: int | None = None) -> dict[str, float]:
         """Loop statistics over the whole run, or over the last ``recent`` samples of each list
@@ -388,6 +400,8 @@ class PlantNode(Node):
                   "out_of_step_commands": str(self.out_of_step),
                   "skipped_cycles": str(self.overruns), "stale_inputs": ",".join(sorted(self.stale_inputs))}
         values.update({k: f"{v:.4g}" for k, v in self.timing_summary(recent=DIAGNOSTICS_RECENT_SAMPLES).items()})
+        if self.cfg.clock_mode == "realtime":
+            values["requested_at_publish"] = str(self.diagnostics_requested_at_publish)
         status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
         array = DiagnosticArray(status=[status])
         array.header.stamp = self.get_clock().now().to_msg()

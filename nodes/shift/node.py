@@ -29,6 +29,7 @@ class ShiftNodeConfig:
     clock_mode: str = "lockstep"
     peer_timeout_s: float = 2.0
     timing_stats_file: str = ""   # realtime: state age on arrival and callback duration as JSON at exit
+    rt_fifo_priority: int = 41      # realtime: SCHED_FIFO priority, above the clutch's 40: its state -> gear command budget is the tighter (2 ms vs the loop's 5 ms)
 
     def validate(self) -> None:
         if self.strategy not in ("", "eline", "fuzzy"):
@@ -60,7 +61,7 @@ class ShiftNode(ControllerNode):
         params = load_shift_params(Path(self.cfg.config_file), **overrides)
         self.controller = ShiftController(params, make_strategy(params))
         self.setup_controller(clock_mode=self.cfg.clock_mode, peer_timeout_s=self.cfg.peer_timeout_s,
-                              timing_stats_file=self.cfg.timing_stats_file,
+                              timing_stats_file=self.cfg.timing_stats_file, rt_fifo_priority=self.cfg.rt_fifo_priority,
                               state_type=PlantStateMsg,
                               peers={"driver": ("/driver/input", DriverInput), "clutch": ("/clutch/status", ClutchStatus)},
                               command=("/shift/gear_command", GearCommand), status=("/shift/status", ShiftStatus))

@@ -117,3 +117,29 @@ def test_nan_and_out_of_range_commands_are_rejected_and_the_last_good_value_held
     log = procs.log("plant")
     assert "rejected /driver/input: non-finite accelerator_pedal" in log
     assert "outside [0.0, 1.0]" in log
+
+
+def test_realtime_plant_reports_its_timing_on_diagnostics_once_per_100_states(procs, domain_id):
+    """In real time the physics thread asks for /diagnostics right after every 100th state it
+    publishes (not on a timer whose phase could fall just before a publish)."""
+    from diagnostic_msgs.msg import DiagnosticArray
+    from octavia_hil_interfaces.msg import PlantState
+
+    from nodes.common.convert import stamp_to_ns
+    from tests.graph.probe import Probe
+
+    probe = Probe(domain_id)
+    try:
+        states = probe.subscribe(PlantState, "/plant/state")
+        diagnostics = probe.subscribe(DiagnosticArray, "/diagnostics")
+        procs.node("plant", "nodes.plant.node", {"clock_mode": "realtime", "rt_fifo_priority": 0,
+                                                 "rt_lock_memory": False})
+        probe.wait_for(lambda: len(diagnostics) >= 3, 60.0, "three /diagnostics reports from the real-time plant")
+        reports = [{kv.key: kv.value for kv in d.status[0].values} for d in diagnostics]
+        assert all(r["clock_mode"] == "realtime" and "step_lateness_p99_ms" in r and "publish_cycles" in r
+                   for r in reports)
+        requested = [int(r["requested_at_publish"]) for r in reports]
+        assert all(c > 0 and c % 100 == 0 for c in requested) and requested == sorted(set(requested)), requested
+        assert states and stamp_to_ns(states[-1].header.stamp) > 0
+    finally:
+        probe.close()
