@@ -103,8 +103,8 @@ def receive_load_metrics(duration_s: float = 60.0, rate_hz: float = FULL_LOAD_FR
 
 def tx_jitter_metrics(duration_s: float = 10.0) -> list[Metric]:
     """Lateness of the 10 ms frames of the broadcaster sending over the embedded bus, measured in a
-    child process: its SCHED_FIFO, PM QoS and GC settings are per process and are inherited by
-    children, so taken here they would also hold for every graph the bench starts afterwards."""
+    child process: the SCHED_FIFO it takes is inherited by the processes a process starts, so taken
+    here it would also hold for every node of the graphs a later bench suite starts."""
     result = subprocess.run([sys.executable, "-m", "can_bridge.bench", "--tx-jitter-only", "--jitter-duration",
                              str(duration_s)], cwd=REPO, capture_output=True, text=True, timeout=duration_s + 120)
     if result.returncode != 0:
@@ -113,8 +113,7 @@ def tx_jitter_metrics(duration_s: float = 10.0) -> list[Metric]:
     for line in lines:
         if not line.startswith("{"):
             print(line)
-    return [Metric(**{**record, "value": float("nan") if record["value"] is None else record["value"]})
-            for record in map(json.loads, (line for line in lines if line.startswith("{")))]
+    return [Metric.from_json(line) for line in lines if line.startswith("{")]
 
 
 def _tx_jitter_in_this_process(duration_s: float) -> list[Metric]:

@@ -29,6 +29,12 @@ class Metric:
         record["ok"] = bool(self.ok) and math.isfinite(value)
         return json.dumps(record)
 
+    @classmethod
+    def from_json(cls, line: str) -> "Metric":
+        """The inverse of ``to_json`` (null is read back as NaN)."""
+        record = json.loads(line)
+        return cls(**{**record, "value": float("nan") if record["value"] is None else float(record["value"])})
+
 
 def check(suite: str, metric: str, value: float, unit: str, *, le: float | None = None,
           ge: float | None = None) -> Metric:

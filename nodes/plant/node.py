@@ -161,16 +161,6 @@ class PlantNode(Node):
         self.create_subscription(GearCommand, "/shift/gear_command", self._on_gear, COMMAND_QOS)
         if self.cfg.clock_mode == "lockstep":
             self.create_timer(1.0, self._publish_diagnostics)
-        else:
-            # Real time: the physics thread asks for /diagnostics right after every 100th state it
-            # publishes, so the report's GIL time (~0.5 ms) falls in the 10 ms before the next one;
-            # a 1 s timer has a fixed phase to the publish grid and, in some runs, landed just before
-            # a publish each second (publish jitter p99 ~1-2 ms in those runs, 0.07 ms in others).
-            self.diagnostics_due = self.create_guard_condition(self._publish_diagnostics)
-            self.publishes_per_diagnostics = self.cfg.publish_rate_hz
-            self.diagnostics_requested_at_publish = 0
-
-        if self.cfg.clock_mode == "lockstep":
             self.clock_pub = self.create_publisher(Clock, "/clock", COMMAND_QOS)
             self.gate = LockstepGate(self.cfg.lockstep_participants, self.cfg.lockstep_timeout_s)
             self.gate.start_step(0, time.monotonic(), timeout_s=self.cfg.lockstep_startup_timeout_s)
@@ -181,6 +171,13 @@ class PlantNode(Node):
             for note in apply_realtime(RealtimeRequest(self.cfg.rt_fifo_priority, self.cfg.rt_lock_memory,
                                                        self.cfg.rt_cpu, self.cfg.rt_freeze_gc)):
                 self.get_logger().info(f"real-time: {note}")
+            # The physics thread asks for /diagnostics right after each second's last state (the 100th
+            # at 100 Hz), so the report's GIL time (~0.5 ms) falls in the 10 ms before the next one; a
+            # 1 s timer has a fixed phase to the publish grid and, in some runs, landed just before a
+            # publish each second (publish jitter p99 ~1-2 ms in those runs, 0.07 ms in others).
+            self.diagnostics_due = self.create_guard_condition(self._publish_diagnostics)
+            self.publishes_per_diagnostics = self.cfg.publish_rate_hz
+            self.diagnostics_requested_at_publish = 0
             idle = (lambda: gc.collect(0)) if self.cfg.rt_freeze_gc else None
             self.next_publish_step = self.steps_per_publish
             # Sleep until rt_spin_s before each 1 ms deadline, spin the rest (0.15 ms: ~15 % of a core).

@@ -82,8 +82,10 @@ def test_ctrl_c_stops_every_node_cleanly(procs, tmp_path):
     proc = start_run(procs, run_dir, "--scenario", "default")
     state_csv = run_dir / "data" / "plant_state.csv"
     deadline = time.monotonic() + 300
-    while time.monotonic() < deadline:            # wait until the graph is really running
-        if state_csv.exists() and state_csv.stat().st_size > 20_000:
+    rows_seen = 0
+    while time.monotonic() < deadline:            # wait until the graph is really running: 100 states recorded
+        rows_seen = max(0, len(state_csv.read_bytes().splitlines()) - 1) if state_csv.exists() else 0
+        if rows_seen > 100:
             break
         assert proc.poll() is None, procs.log("run_hil")
         time.sleep(0.2)
@@ -91,7 +93,8 @@ def test_ctrl_c_stops_every_node_cleanly(procs, tmp_path):
     assert proc.wait(timeout=60) == 130
     out = procs.log("run_hil")
     assert "stopped by the user" in out and "== Run summary ==" in out
-    assert json.loads((run_dir / "summary.json").read_text())["samples"] > 100
+    # every state recorded before Ctrl-C is in the summary (the CSV was counted, not its size guessed)
+    assert json.loads((run_dir / "summary.json").read_text())["samples"] >= rows_seen > 100
     assert not descendants_alive(run_dir), descendants_alive(run_dir)
 
 
