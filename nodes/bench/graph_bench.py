@@ -27,7 +27,7 @@ from nodes.common.results import Metric, check, report
 ROOT = Path(__file__).resolve().parents[2]
 
 
-def _scenario(path: Path, duration_s: float) -> Path:
+def bench_scenario(path: Path, duration_s: float) -> Path:
     """The default drive's shape stretched or cut to ``duration_s`` of wall (= sim) time."""
     path.write_text(
         "name: bench_realtime\n"
@@ -87,7 +87,7 @@ def _histograms(out_dir: Path, timing: dict, layout: str) -> Path:
 COMPOSED = "plant,shift,clutch,driver"   # the control loop in one process (nodes/launch/container.py)
 
 
-def _realtime_metrics(out_dir: Path, scenario: Path, layout: str, duration_s: float) -> list[Metric]:
+def realtime_metrics(out_dir: Path, scenario: Path, layout: str, duration_s: float) -> list[Metric]:
     """One 60 s real-time run; ``layout`` 'separate' (a process per node) or 'composed'."""
     stats_file = out_dir / f"plant_timing_{layout}.json"
     # OCTAVIA_BENCH_GRAPH_SET="plant.rt_spin_s=0 ...": node parameters to try in the real-time run
@@ -164,11 +164,11 @@ def _machine_floor(duration_s: float) -> list[Metric]:
 def run(out_dir: Path) -> list[Metric]:
     out_dir.mkdir(parents=True, exist_ok=True)
     duration_s = seconds(60.0, 12.0)
-    scenario = _scenario(out_dir / "bench_scenario.yaml", duration_s)
+    scenario = bench_scenario(out_dir / "bench_scenario.yaml", duration_s)
     layouts = os.environ.get("OCTAVIA_BENCH_GRAPH_LAYOUTS", "separate composed").split()
     metrics = _machine_floor(seconds(30.0, 5.0))
-    metrics += [m for layout in layouts for m in _realtime_metrics(out_dir, scenario, layout, duration_s)]
+    metrics += [m for layout in layouts for m in realtime_metrics(out_dir, scenario, layout, duration_s)]
     # Reference: how fast the same graph steps in lockstep (sim s per wall s, start-up included).
-    wall_s, _ = _run_graph(out_dir, _scenario(out_dir / "bench_lockstep.yaml", seconds(30.0, 8.0)), "lockstep", [])
+    wall_s, _ = _run_graph(out_dir, bench_scenario(out_dir / "bench_lockstep.yaml", seconds(30.0, 8.0)), "lockstep", [])
     metrics.append(report("graph", "lockstep_speed_incl_startup", seconds(30.0, 8.0) / wall_s, "sim s / wall s"))
     return metrics

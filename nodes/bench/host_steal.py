@@ -1,8 +1,8 @@
 """CPU time the hypervisor took from this VM ("steal" in /proc/stat), summed over all vCPUs.
 
-A vCPU the host does not run is a stall no guest setting can prevent: on this Firecracker VM the
-real-time loops' late wake-ups of ~4 ms (one host scheduler tick) come with steal time, and come
-more often the busier the guest is. The benches report it beside their timing figures.
+A vCPU the host does not run is a stall no guest setting can prevent. The benches report it beside
+their timing figures as context: on this Firecracker VM it does not track the loops' late wake-ups
+one to one (160 ms of steal in a run with no stall over 5 ms, 150 ms in one with 45).
 """
 from __future__ import annotations
 

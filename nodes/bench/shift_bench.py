@@ -16,7 +16,7 @@ from nodes.common.results import Metric
 def run(out_dir: Path) -> list[Metric]:
     out_dir.mkdir(parents=True, exist_ok=True)
     duration_s = seconds(60.0, 12.0)
-    scenario = graph_bench._scenario(out_dir / "bench_scenario.yaml", duration_s)
-    metrics = graph_bench._realtime_metrics(out_dir, scenario, "separate", duration_s)
+    scenario = graph_bench.bench_scenario(out_dir / "bench_scenario.yaml", duration_s)
+    metrics = graph_bench.realtime_metrics(out_dir, scenario, "separate", duration_s)
     return [replace(m, suite="shift") for m in metrics
             if m.suite == "shift" or m.metric.startswith(("shift_", "host_steal"))]

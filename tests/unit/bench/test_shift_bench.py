@@ -17,7 +17,7 @@ def test_only_the_shift_figures_are_kept_under_the_shift_suite(tmp_path, monkeyp
                 report("graph", "clutch_callback_duration_p99", 0.9, "ms"),
                 report("graph", "host_steal_during_run", 20.0, "ms")]
 
-    monkeypatch.setattr(graph_bench, "_realtime_metrics", fake_run)
+    monkeypatch.setattr(graph_bench, "realtime_metrics", fake_run)
     metrics = shift_bench.run(tmp_path)
     assert seen["layout"] == "separate" and "duration_s" in seen["scenario"]
     assert [m.metric for m in metrics] == ["state_to_gear_command_p99", "shift_callback_duration_p99",
