@@ -13,11 +13,13 @@ import argparse
 import os
 import socket
 import tempfile
+from collections.abc import Iterable
 from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
 import can
+import can.typechecking
 import can.util
 
 from can_bridge.errors import BusConfigError
@@ -116,6 +118,16 @@ def python_can_config(config_file: Path | None, context: str | None) -> BusChoic
             f"python-can configuration ({where}): bitrate {config['bitrate']!r} is not an integer"
         ) from exc
     return BusChoice(str(config["interface"]), str(config["channel"]), bitrate, "env" if from_env else "can.ini")
+
+
+def acceptance_filters(ids: Iterable[tuple[int, bool]]) -> list[can.typechecking.CanFilter]:
+    """python-can filters passing exactly the (ID, extended) frames in ``ids``. Given at open they
+    filter where the bus can: in the kernel on socketcan, in the embedded bus's server for each
+    client (python-can-remote builds the client's bus with them), in Python on a virtual bus."""
+    return [
+        {"can_id": i, "can_mask": 0x1FFFFFFF if extended else 0x7FF, "extended": extended}
+        for i, extended in sorted(ids)
+    ]
 
 
 def open_bus(choice: BusChoice, allow_real_bus: bool = False, **kwargs: object) -> can.BusABC:

@@ -63,13 +63,16 @@ class EcuEmulator:
         lateness_sink: Callable[[str, float], None] | None = None,
         kernel_cyclic: bool = False,
         receive_own_ids: bool = False,
+        acceptance_filter: bool = False,
         vehicle: PlantParams | None = None,
         diag_model: DiagModelParams | None = None,
         dtc_tables: dict[int, dict[int, DtcDefinition]] | None = None,
     ) -> None:
         """``kernel_cyclic``: the broadcast is a :class:`KernelCyclic` (SocketCAN BCM; the owner
         attaches it to each bus it opens) instead of the paced :class:`Broadcaster`;
-        ``receive_own_ids``: its socket still reads frames on the IDs the kernel sends for us."""
+        ``receive_own_ids``: its socket still reads frames on the IDs the kernel sends for us;
+        ``acceptance_filter``: the owner opens the bus with :meth:`acceptance_ids` as its filters (the
+        kernel broadcaster keeps to them when it leaves its own IDs out)."""
         self.codec = codec or DbcCodec()
         self._clock = clock
         self._state = PlantState()
@@ -111,10 +114,25 @@ class EcuEmulator:
         self.broadcaster: Broadcaster | KernelCyclic
         self.tx_faults = TxFaults(self.codec)
         if kernel_cyclic:
-            self.broadcaster = KernelCyclic(self.codec, self.guard, clock, exclude_own_ids=not receive_own_ids)
+            self.broadcaster = KernelCyclic(
+                self.codec,
+                self.guard,
+                clock,
+                exclude_own_ids=not receive_own_ids,
+                accept=self.acceptance_ids() if acceptance_filter else None,
+            )
         else:
             self.broadcaster = Broadcaster(self.codec, clock, self.guard, lateness_sink=lateness_sink)
             self.broadcaster.faults = self.tx_faults
+
+    def acceptance_ids(self) -> frozenset[tuple[int, bool]]:
+        """(ID, extended) of every frame these ECUs act on: the DBC frames (decoded) and the TP 2.0 and
+        UDS request IDs. A real ECU's CAN controller filters to such a list in hardware, so foreign
+        traffic never costs it CPU; :func:`acceptance_filters` makes it a python-can filter list."""
+        ids = {(s.frame_id, bool(s.is_extended_id)) for s in self.codec.specs}
+        ids |= {(i, False) for i in self.tp20.receive_ids()}
+        ids |= {(i, False) for i in self.uds}
+        return frozenset(ids)
 
     def update_state(self, state: PlantState) -> None:
         """The newest plant state, as the ECUs' sensors read it (injected sensor faults applied):

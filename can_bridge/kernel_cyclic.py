@@ -39,6 +39,7 @@ from typing import Any, Protocol
 import can
 
 from can_bridge.broadcaster import BroadcastCounters, phase_offsets_s
+from can_bridge.bus_factory import acceptance_filters
 from can_bridge.dbc_codec import DbcCodec, FrameSpec, frame_key
 from can_bridge.errors import EncodeError
 from can_bridge.safety import TxGuard
@@ -79,10 +80,14 @@ class KernelCyclic:
         wall_clock: Callable[[], float] = time.time,
         echo_window_s: float = 5.0,
         exclude_own_ids: bool = True,
+        accept: frozenset[tuple[int, bool]] | None = None,
     ) -> None:
         """``wall_clock`` is the clock of received frames' timestamps (SocketCAN: wall time).
-        ``exclude_own_ids``: leave the IDs we cycle out of the receive socket (see the module docstring)."""
+        ``exclude_own_ids``: leave the IDs we cycle out of the receive socket (see the module docstring).
+        ``accept``: the (ID, extended) the socket receives at all (the ECUs' acceptance list, set when
+        the bus was opened); the IDs we cycle then leave that list, and no inverted filter is needed."""
         self._exclude_own_ids = exclude_own_ids
+        self._accept = accept
         self._codec = codec
         self._guard = guard
         self._clock = clock
@@ -191,6 +196,12 @@ class KernelCyclic:
         sock = getattr(self._bus, "socket", None)
         if sock is None or not hasattr(self._bus, "set_filters"):
             return  # not a SocketCAN bus (a fake in tests): is_own_echo does the sorting
+        if self._accept is not None:
+            try:  # positive filters: python-can's own fallback understands them too
+                self._bus.set_filters(acceptance_filters(self._accept - self._excluded))
+            except (OSError, AttributeError, ValueError):
+                self.filter_errors += 1
+            return
         filters = [
             {"can_id": frame_id | CAN_INV_FILTER, "can_mask": 0x1FFFFFFF if extended else 0x7FF, "extended": extended}
             for frame_id, extended in sorted(self._excluded)

@@ -30,7 +30,7 @@ from rclpy.node import Node
 
 from can_bridge import measuring_blocks
 from can_bridge.bridge_io import BridgeIo, PublishQueue, ReceivedFrame
-from can_bridge.bus_factory import choose_bus, open_bus
+from can_bridge.bus_factory import acceptance_filters, choose_bus, open_bus
 from can_bridge.dbc_codec import frame_key
 from can_bridge.decoder import FrameDecoder
 from can_bridge.ecu_emulator import EcuEmulator
@@ -57,27 +57,32 @@ class CanBridgeNode(Node):
         self.cfg.validate()
         self.choice = choose_bus(self.cfg.interface or None, self.cfg.channel or None, self.cfg.bitrate)
         kernel = self.cfg.kernel_cyclic(self.choice.interface)  # refused before any bus is opened
-        self.supervisor = BusSupervisor(lambda: open_bus(self.choice, allow_real_bus=self.cfg.allow_real_bus))
+        self.emulator = EcuEmulator(
+            lambda message: self.supervisor.send(message),
+            listen_only=self.cfg.listen_only,
+            max_tx_rate_hz=self.cfg.max_tx_rate_hz,
+            kernel_cyclic=kernel,
+            receive_own_ids=self.cfg.receive_own_ids,
+            acceptance_filter=not self.cfg.receive_all_ids,
+            tp20_params=self.cfg.tp20_params(),
+        )
+        # the ECUs' acceptance list, applied where the bus filters (kernel, embedded bus server)
+        filters = None if self.cfg.receive_all_ids else acceptance_filters(self.emulator.acceptance_ids())
+        self.supervisor = BusSupervisor(
+            lambda: open_bus(self.choice, allow_real_bus=self.cfg.allow_real_bus, can_filters=filters)
+        )
         if not self.supervisor.is_up:
             raise CanBridgeError(
                 f"cannot open the CAN bus {self.choice.interface} {self.choice.channel}: "
                 f"{self.supervisor.counters.last_error}"
             )
         try:
-            self._start(kernel)
+            self._start()
         except BaseException:  # a constructor that raises leaves no open bus behind (nor its thread)
             self.shutdown()
             raise
 
-    def _start(self, kernel: bool) -> None:
-        self.emulator = EcuEmulator(
-            self.supervisor.send,
-            listen_only=self.cfg.listen_only,
-            max_tx_rate_hz=self.cfg.max_tx_rate_hz,
-            kernel_cyclic=kernel,
-            receive_own_ids=self.cfg.receive_own_ids,
-            tp20_params=self.cfg.tp20_params(),
-        )
+    def _start(self) -> None:
         if isinstance(self.emulator.broadcaster, KernelCyclic):
             self.supervisor.set_on_open(self.emulator.broadcaster.attach)
         for fault in self.cfg.tx_faults():
@@ -130,7 +135,11 @@ class CanBridgeNode(Node):
         self.get_logger().info(
             f"CAN on {self.choice.interface} {self.choice.channel} (from {self.choice.source})"
             + (", listen-only" if self.cfg.listen_only else "")
-            + (", cyclic frames timed by the kernel (BCM)" if kernel else ", cyclic frames paced")
+            + (
+                ", cyclic frames timed by the kernel (BCM)"
+                if isinstance(self.emulator.broadcaster, KernelCyclic)
+                else ", cyclic frames paced"
+            )
         )
 
     def _on_inject(self, request: InjectFault.Request, response: InjectFault.Response) -> InjectFault.Response:

@@ -26,6 +26,10 @@ class CanBridgeNodeConfig:
     # (their echoes cost more Python time than a slow host has); true: read them (a second sender on
     # them, e.g. a log replayed over the live stream, is then decoded)
     receive_own_ids: bool = False
+    # false: the bus hands the bridge only what its ECUs act on (DBC frames, TP 2.0 and UDS requests), as a
+    # real ECU's acceptance filter does, so foreign traffic costs it no CPU; true: every frame on the bus,
+    # published on can/rx (a bus monitor)
+    receive_all_ids: bool = False
     # CPython hands the GIL over every 5 ms by default: the bus thread, waking for a frame that is
     # due, could wait that long behind the publishing thread. 0 leaves the interpreter's default.
     gil_switch_interval_ms: float = 0.5

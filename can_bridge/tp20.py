@@ -124,11 +124,12 @@ class Tp20Server:
     ) -> None:
         self._handlers = dict(handlers)
         self._params = params
-        rx_ids = {
+        self._rx_ids = frozenset(
             params.rx_id_base + (a - 1) * params.channels_per_address + k
             for a in self._handlers
             for k in range(params.channels_per_address)
-        }
+        )
+        rx_ids = self._rx_ids
         clash = sorted((set(params.tx_ids) | rx_ids | {SETUP_ID + a for a in self._handlers}) & set(reserved_ids))
         if clash:
             raise BridgeConfigError(
@@ -148,6 +149,10 @@ class Tp20Server:
     def response_ids(self) -> set[int]:
         """Every ID this server may transmit on (for the safety allow-list)."""
         return {SETUP_ID + a for a in self._handlers} | set(self._params.tx_ids)
+
+    def receive_ids(self) -> frozenset[int]:
+        """Every ID a tester may send to this server on: the setup ID and each address's channel range."""
+        return self._rx_ids | {SETUP_ID}
 
     def listens_to(self, arbitration_id: int) -> bool:
         return arbitration_id == SETUP_ID or arbitration_id in self._channels

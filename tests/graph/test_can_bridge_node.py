@@ -21,7 +21,10 @@ def embedded_bus():
     server.stop()
 
 
-def test_plant_state_goes_out_as_dbc_frames_and_bus_frames_come_back_decoded(procs, domain_id, embedded_bus):
+@pytest.mark.parametrize("receive_all_ids", [False, True])
+def test_plant_state_goes_out_as_dbc_frames_and_bus_frames_come_back_decoded(
+    procs, domain_id, embedded_bus, receive_all_ids
+):
     from octavia_hil_interfaces.msg import CanFrame, MeasuredVehicleData, PlantState
 
     from can_bridge.dbc_codec import DbcCodec
@@ -34,7 +37,11 @@ def test_plant_state_goes_out_as_dbc_frames_and_bus_frames_come_back_decoded(pro
         measured = probe.subscribe(MeasuredVehicleData, "/can/measured")
         raw = probe.subscribe(CanFrame, "/can/rx")
         state_pub = probe.publisher(PlantState, "/plant/state")
-        procs.node("can_bridge", "can_bridge.node", {"interface": "remote", "channel": embedded_bus})
+        procs.node(
+            "can_bridge",
+            "can_bridge.node",
+            {"interface": "remote", "channel": embedded_bus, "receive_all_ids": receive_all_ids},
+        )
         state = PlantState(
             engine_speed_rad_s=2000 * math.pi / 30,
             accelerator_pedal=0.4,
@@ -68,13 +75,16 @@ def test_plant_state_goes_out_as_dbc_frames_and_bus_frames_come_back_decoded(pro
         fl_signal = next(v for k, v in seen["Bremse_3"].items() if "FL" in k.upper() or "VL" in k.upper())
         assert fl_signal == pytest.approx(wheel_fl_km_h, abs=0.02)
 
-        # A frame arriving on the bus (as from a replayed log) is decoded into /can/measured.
+        # A frame arriving on the bus (as from a replayed log) is decoded into /can/measured; a foreign
+        # frame sent just before it never reaches the bridge (its ECUs' acceptance filter).
         payload = codec.encode("Motor_1", {**seen["Motor_1"], "Engine_Speed": 3100.0})
         injected = can.Message(arbitration_id=0x280, is_extended_id=False, data=payload)
+        foreign = can.Message(arbitration_id=0x123, is_extended_id=False, data=b"\x01\x02")
         deadline = time.monotonic() + 30
 
         def decoded() -> bool:
             if time.monotonic() < deadline:
+                bus.send(foreign)
                 bus.send(injected)
             return any(abs(m.engine_speed_rpm - 3100.0) < 0.5 for m in measured)
 
@@ -82,6 +92,8 @@ def test_plant_state_goes_out_as_dbc_frames_and_bus_frames_come_back_decoded(pro
         probe.wait_for(
             lambda: any(f.id == 0x280 and bytes(f.data) == payload for f in raw), 10.0, "the injected frame on /can/rx"
         )
+        # in order on the bus and through the bridge's queue: the foreign frame came first or not at all
+        assert any(f.id == 0x123 for f in raw) is receive_all_ids, "the acceptance filter (receive_all_ids)"
         got = next(m for m in measured if abs(m.engine_speed_rpm - 3100.0) < 0.5)
         assert got.header.stamp.sec > 0, "stamped with the frame's bus timestamp"
     finally:
