@@ -2,7 +2,7 @@
 
 Lets separate processes (bridge, logger, player, ``python -m can.viewer``) share one CAN bus
 without kernel SocketCAN. The server runs as a child process (python-can-remote's own
-server, :func:`serve`), bound to loopback only (its default host is 0.0.0.0), on a free
+``python -m can_remote``), bound to loopback only (its default host is 0.0.0.0), on a free
 port; readiness is a successful TCP connect polled up to a deadline. The deadline scales with the
 machine's load (:func:`scaled_startup_timeout_s`; at a load average of 15 on 2 cores the fixed 15 s it
 had were not enough) and ``OCTAVIA_CAN_STARTUP_TIMEOUT_S`` / ``--startup-timeout`` set it.
@@ -29,7 +29,6 @@ HOST = "127.0.0.1"
 STARTUP_TIMEOUT_ENV = "OCTAVIA_CAN_STARTUP_TIMEOUT_S"
 BASE_STARTUP_TIMEOUT_S = 15.0  # an idle machine starts the server in well under 1 s
 MAX_SCALED_STARTUP_TIMEOUT_S = 180.0
-SERVER_GIL_SWITCH_S = 0.0005
 
 
 def load_per_cpu() -> float:
@@ -85,21 +84,8 @@ def wait_until_accepting(host: str, port: int, deadline_s: float, alive: subproc
             threading.Event().wait(0.02)  # poll interval, not a synchronisation
 
 
-def serve(port: int) -> None:
-    """The server process: python-can-remote's own main (``-i virtual -c 0 -H 127.0.0.1 -p PORT``) with
-    the GIL handed over every 0.5 ms instead of CPython's 5 ms. The server runs a thread per client
-    and direction; under 4,000 foreign frames/s the thread reading the bridge's frames waited up to a
-    switch interval behind the one parsing the flood, and it stamps each frame on arrival: our 10 ms
-    frames showed a cycle p99 of 16-18 ms on the bus while the bridge sent them on time."""
-    import runpy
-
-    sys.setswitchinterval(SERVER_GIL_SWITCH_S)
-    sys.argv = ["can_remote", "-i", "virtual", "-c", "0", "-H", HOST, "-p", str(port)]
-    runpy.run_module("can_remote", run_name="__main__", alter_sys=True)
-
-
 class EmbeddedBusServer:
-    """Starts/stops the server process (:func:`serve`) by PID."""
+    """Starts/stops ``python -m can_remote -i virtual -c 0 -H 127.0.0.1 -p PORT`` by PID."""
 
     def __init__(
         self, port: int | None = None, startup_timeout_s: float | None = None, log_path: Path | None = None
@@ -130,7 +116,7 @@ class EmbeddedBusServer:
             log = open(self._log_path, "ab") if self._log_path else subprocess.DEVNULL  # noqa: SIM115 (the child's)
             try:
                 self._process = subprocess.Popen(
-                    [sys.executable, "-m", "can_bridge.embedded_bus", "--serve", str(port)],
+                    [sys.executable, "-m", "can_remote", "-i", "virtual", "-c", "0", "-H", HOST, "-p", str(port)],
                     stdin=subprocess.DEVNULL,
                     stdout=log,
                     stderr=log,
@@ -174,8 +160,7 @@ class EmbeddedBusServer:
 def main(argv: list[str] | None = None) -> None:
     """Run the embedded bus until SIGTERM/SIGINT; write its port to --port-file."""
     parser = argparse.ArgumentParser(prog="python -m can_bridge.embedded_bus", description=__doc__.splitlines()[0])
-    parser.add_argument("--serve", type=int, metavar="PORT", help=argparse.SUPPRESS)  # the server child itself
-    parser.add_argument("--port-file", type=Path, help="file to write the TCP port to")
+    parser.add_argument("--port-file", type=Path, required=True, help="file to write the TCP port to")
     parser.add_argument("--port", type=int, default=None, help="fixed port (default: a free one)")
     parser.add_argument("--log", type=Path, default=None, help="server log file (default: discarded)")
     parser.add_argument(
@@ -186,11 +171,6 @@ def main(argv: list[str] | None = None) -> None:
         help=f"seconds to wait for the server (default: {STARTUP_TIMEOUT_ENV}, else 15 s scaled by the load per CPU)",
     )
     args = parser.parse_args(argv)
-    if args.serve is not None:
-        serve(args.serve)
-        return
-    if args.port_file is None:
-        parser.error("--port-file is required")
     stop = threading.Event()
 
     def on_signal(_signum: int, _frame: FrameType | None) -> None:
