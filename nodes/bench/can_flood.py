@@ -146,6 +146,15 @@ def cycle_metrics(
     return metrics
 
 
+def process_cpu_s(pid: int | None) -> float:
+    """CPU seconds (user + system) a process has used, from /proc (NaN where it cannot be read)."""
+    try:
+        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
+    except (OSError, IndexError, TypeError):
+        return float("nan")
+    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+
 def _start(argv: list[str], env: dict[str, str], log: Path) -> subprocess.Popen:
     with log.open("ab") as handle:
         return subprocess.Popen(
@@ -192,7 +201,8 @@ def flood_metrics(phase_s: float = 30.0, out_dir: Path | None = None, interface:
     kernel = interface == "socketcan"
     prefix = "bcm_vcan_" if kernel else ""
     with contextlib.ExitStack() as stack:
-        channel = "vcan0" if kernel else stack.enter_context(EmbeddedBusServer()).url
+        server = None if kernel else stack.enter_context(EmbeddedBusServer())
+        channel = "vcan0" if server is None else server.url
         bus = stack.enter_context(can.Bus(channel, interface=interface, can_filters=ours))
         bridge_log = out_dir / f"{prefix}flood_bridge.log"
         bridge_log.unlink(missing_ok=True)
@@ -258,8 +268,14 @@ def flood_metrics(phase_s: float = 30.0, out_dir: Path | None = None, interface:
                             raise RuntimeError(f"no foreign traffic; see {out_dir / 'flood_traffic.log'}")
                         time.sleep(0.2)
                     listener.take()
+                busy = {"bridge": bridge.pid} | ({} if server is None else {"bus_server": server.pid})
+                cpu_before = {name: process_cpu_s(pid) for name, pid in busy.items()}
                 time.sleep(phase_s)
                 frames = listener.take()
+                tag = f"{load_hz / 1000:g}k_foreign_fps"
+                for name, pid in busy.items():  # which process the load lands on (1.0 = one core)
+                    used = (process_cpu_s(pid) - cpu_before[name]) / phase_s
+                    metrics.append(report(SUITE, f"{prefix}{name}_cpu_{tag}", used, "cores"))
                 if load_hz == 0:
                     for frame_id, data, _stamp in frames:  # nobody else on the bus: all ours
                         own[frame_id].add(data)

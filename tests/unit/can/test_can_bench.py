@@ -63,3 +63,18 @@ def test_foreign_traffic_generator_is_bounded_in_frames_and_time() -> None:
     assert len(received) == sent
     assert {m.dlc for m in received} <= set(range(9)) and len({m.dlc for m in received}) >= 5
     assert any(m.arbitration_id == 0x280 for m in received) and any(m.arbitration_id == 0x200 for m in received)
+
+
+def test_process_cpu_counts_what_a_process_used_and_nan_for_none() -> None:
+    import math
+    import os
+    import time
+
+    from nodes.bench.can_flood import process_cpu_s
+
+    before = process_cpu_s(os.getpid())
+    end = time.process_time() + 0.2
+    while time.process_time() < end:  # 0.2 s of CPU, bounded
+        pass
+    assert process_cpu_s(os.getpid()) - before >= 0.15
+    assert math.isnan(process_cpu_s(None)) and math.isnan(process_cpu_s(2**22 + 12345))
