@@ -130,6 +130,7 @@ class DriveAwayLaw:
         # kiss point of this engagement (module docstring): the belief until the engine feels the clutch
         self.touch_point_mm = np.full(n, self.actuator.touch_point_mm)
         self.touch_point_learnt = np.zeros(n, dtype=bool)
+        self._felt_samples = np.zeros(n, dtype=int)
         self._touch_samples = np.zeros(n, dtype=np.int64)
         self._touch_first_travel_mm = np.zeros(n)
         self._touch_first_torque_nm = np.zeros(n)
@@ -254,7 +255,7 @@ class DriveAwayLaw:
 
     def _approach_touch_point(self, m: DriveAwayMeasurements) -> FloatArray:
         """TO_TOUCH_POINT: jump to touch + margin (the actuator rate-limits), then creep onto it;
-        leave for SLIP_CONTROL at the touch point or as soon as the engine feels torque."""
+        leave for SLIP_CONTROL at the floor or once the engine feels torque (confirm_samples in a row)."""
         c = self.params.control
         P = ClutchPhase
         touch = self.touch_point_mm
@@ -265,6 +266,15 @@ class DriveAwayLaw:
             self.actuator.clamp.nominal_touch_point_mm - self.params.touch_point.max_drift_mm,
         )
         ttp = self.phase == P.TO_TOUCH_POINT
+        # felt for confirm_samples in a row: one sample over the threshold (the idle governor's torque
+        # step) sent a hot clutch 1.5 mm past its believed kiss point into SLIP_CONTROL untouched, whose
+        # F_n⁻¹ then pulled the travel back up, away from the clutch, for 2.2 s (rand002). While it
+        # confirms, the travel stops: creeping on would press deeper into a clutch really met.
+        tp = self.params.touch_point
+        self._felt_samples = np.where(
+            self.clutch_torque_estimate_nm > tp.torque_threshold_nm, self._felt_samples + 1, 0
+        )
+        confirming = ttp & (self._felt_samples > 0)
         travel = np.where(
             ttp,
             np.maximum(
@@ -274,7 +284,9 @@ class DriveAwayLaw:
             ),
             self.travel_cmd_mm,
         )
-        touching = self.clutch_torque_estimate_nm > self.params.touch_point.torque_threshold_nm
+        # where the actuator is now, not the command it lags behind
+        travel = np.where(confirming, np.maximum(travel, m.clutch_release_travel_mm), travel)
+        touching = self._felt_samples >= tp.confirm_samples
         reached = ttp & ((m.clutch_release_travel_mm <= floor + 0.05) | touching)
         self.phase[reached] = P.SLIP_CONTROL
         self.torque_cmd_nm[reached] = np.maximum(self.clutch_torque_estimate_nm[reached], 0.0)

@@ -31,5 +31,6 @@ def test_a_weak_pedal_launch_locks_up_sooner_with_the_guard_and_never_near_a_sta
     guarded, min_speed, stall_guard = _lock_times()
     unguarded, _, _ = _lock_times(guard_rate_rad_s2=0.0)
     assert guarded[0] < LOCK_TIME_MAX_S < unguarded[0], (guarded, unguarded)
-    assert guarded[1] < 0.7 * unguarded[1], (guarded, unguarded)
+    # the 4 % grade: 3.07 s against 4.18 s (3.24 against 5.03 s before SLIP_CONTROL waited for torque felt)
+    assert guarded[1] < unguarded[1] - 0.8, (guarded, unguarded)
     assert (min_speed > stall_guard + 5.0).all(), min_speed * 30 / np.pi
