@@ -44,6 +44,11 @@ Control, in terms of the engine equation J_M·dω_M/dt = M_nap - M_K (seed 001):
 * Stall guard: below ``stall_guard_speed_rad_s`` (above the anti-stall speed) the commanded M_K*
   falls to what the slip law wants at once; the fall-rate limit is for comfort, and a weak pedal
   makes it too slow to save the engine on a steep grade.
+* Friction adaptation (``friction_adaptation``): while the clutch slips with torque on it, the M_K
+  estimate over the believed torque at the measured travel is filtered into ``friction_scale``, and
+  F_n⁻¹ asks for M_K*/scale. A hot or glazed facing (robustness suite: mu0 ±25 %, hot −20 %) gave the
+  slip law about 0.7 of the torque it asked for, and the engine, held by the intervention to what
+  the asked torque needs, ran up while the slip would not close: lock-up 4.0-4.3 s instead of ~2.5 s.
 * Lock-up time guard: from ``lock_guard_start_s`` after the pedal press, SLIP_CONTROL predicts the
   lock-up from the slip and the input shaft's acceleration, t + ω_w/(dω_S/dt); later than
   ``lock_guard_goal_s`` (or no acceleration at all) the speed target falls at
@@ -130,6 +135,7 @@ class DriveAwayLaw:
         # kiss point of this engagement (module docstring): the belief until the engine feels the clutch
         self.touch_point_mm = np.full(n, self.actuator.touch_point_mm)
         self.touch_point_learnt = np.zeros(n, dtype=bool)
+        self.friction_scale = np.ones(n)  # this engagement's felt / believed clutch torque (module docstring)
         self._felt_samples = np.zeros(n, dtype=int)
         self._touch_samples = np.zeros(n, dtype=np.int64)
         self._touch_first_travel_mm = np.zeros(n)
@@ -151,6 +157,7 @@ class DriveAwayLaw:
         pedal_on = m.accelerator_pedal > c.pedal_drive_threshold
         self._phase_transitions(now_s, m, pedal_on, enable)
         self._learn_touch_point(m, slip)
+        self._adapt_friction(m, slip)
         reg = self.table.lookup(m.accelerator_pedal, self.peak_pedal_rate_per_s)
         reg["target_speed_rad_s"] = self._guard_lock_time(now_s, m, reg["target_speed_rad_s"])
         P = ClutchPhase
@@ -398,9 +405,35 @@ class DriveAwayLaw:
         return np.where(modulating, self._travel_for_torque_mm(self.torque_cmd_nm, slip_f), travel)
 
     def _travel_for_torque_mm(self, torque_nm: FloatArray, slip_rad_s: FloatArray) -> FloatArray:
-        """The believed F_n⁻¹, shifted along the travel axis to this engagement's kiss point."""
-        return self.actuator.travel_for_torque_mm(torque_nm, slip_rad_s) + (
+        """The believed F_n⁻¹, scaled by this engagement's friction and shifted along the travel axis
+        to its kiss point."""
+        return self.actuator.travel_for_torque_mm(torque_nm / self.friction_scale, slip_rad_s) + (
             self.touch_point_mm - self.actuator.touch_point_mm
+        )
+
+    def _adapt_friction(self, m: DriveAwayMeasurements, slip: FloatArray) -> None:
+        """SLIP_CONTROL / LOCK_UP while slipping: filter M_K estimate / believed M_K(measured travel)."""
+        fa = self.params.friction_adaptation
+        if fa.time_constant_s <= 0.0:
+            return
+        P = ClutchPhase
+        self.friction_scale[self.phase == P.TO_TOUCH_POINT] = 1.0  # each engagement learns its own
+        shift = self.touch_point_mm - self.actuator.touch_point_mm
+        believed = self.actuator.capacity_nm(m.clutch_release_travel_mm - shift, slip)
+        adapting = (
+            np.isin(self.phase, (P.SLIP_CONTROL, P.LOCK_UP))
+            & ~self.locked
+            & (slip > fa.min_slip_rad_s)
+            & (believed > fa.min_torque_nm)
+            & (self.clutch_torque_estimate_nm > fa.min_torque_nm)
+        )
+        if not adapting.any():
+            return
+        with np.errstate(divide="ignore", invalid="ignore"):
+            ratio = np.clip(self.clutch_torque_estimate_nm / believed, fa.min_scale, fa.max_scale)
+        k = lowpass_gain(self.params.control.control_period_s, fa.time_constant_s)
+        self.friction_scale = np.where(
+            adapting, self.friction_scale + k * (ratio - self.friction_scale), self.friction_scale
         )
 
     def _learn_touch_point(self, m: DriveAwayMeasurements, slip: FloatArray) -> None:

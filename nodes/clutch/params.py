@@ -139,6 +139,18 @@ class TouchPointParams:
 
 
 @dataclass(frozen=True)
+class FrictionAdaptationParams:
+    """Friction adaptation in each engagement (drive_away.py): the clutch's torque over the believed
+    n·F_n(α)·R_S·μ(ω_w) at the measured travel, learnt while the clutch slips with torque on it."""
+
+    time_constant_s: float = field(metadata=rng(0.0, 5.0))  # first-order filter of the ratio; 0 = off
+    min_torque_nm: float = field(metadata=rng(1.0, 200.0))  # believed and felt torque at least this
+    min_slip_rad_s: float = field(metadata=rng(0.0, 100.0))  # only while the clutch slips this fast
+    min_scale: float = field(metadata=rng(0.2, 1.0))  # the learnt ratio is kept within these
+    max_scale: float = field(metadata=rng(1.0, 3.0))
+
+
+@dataclass(frozen=True)
 class ClutchParams:
     """Everything ``ClutchController`` needs besides the regulation table."""
 
@@ -148,6 +160,7 @@ class ClutchParams:
     engine: EngineParams
     control: ControlParams
     touch_point: TouchPointParams
+    friction_adaptation: FrictionAdaptationParams
 
     def __post_init__(self) -> None:
         if self.clamp_force.touch_point_mm >= self.actuator.max_travel_mm:

@@ -88,3 +88,13 @@ clutch:
     confirm_samples: 3          # consecutive samples above the threshold
     gain: 0.6                   # first-order filter gain per detected engagement
     max_drift_mm: 2.5           # estimate kept within nominal +- this
+  # Friction adaptation (drive_away.py): a hot or glazed facing transmits less than the believed mu, a new
+  # one more (robustness suite: mu0 +-25 %, hot -20 %). While the clutch slips with torque on it, the M_K
+  # estimate over the believed torque at the measured travel is filtered into a scale on the believed
+  # F_n(alpha)*mu, which the travel setpoint then uses. Reset to 1 at each pedal press.
+  friction_adaptation:
+    time_constant_s: 0.2        # a few control samples of averaging; the estimate is a difference of signals
+    min_torque_nm: 15.0         # near the kiss point the ratio of small torques is noise
+    min_slip_rad_s: 10.0        # the estimate M_nap - J_M dw/dt is the clutch torque only while it slips
+    min_scale: 0.5
+    max_scale: 1.5
