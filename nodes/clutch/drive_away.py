@@ -42,7 +42,7 @@ Control, in terms of the engine equation J_M·dω_M/dt = M_nap - M_K (seed 001):
   worn, touch point off) then slips at the ceiling until the car catches up, instead of the
   engine racing towards the governor.
 * Stall guard: below ``stall_guard_speed_rad_s`` (above the anti-stall speed) the commanded M_K*
-  falls to what the slip law wants at once; the fall-rate limit is for comfort, and a weak pedal
+  falls to what the slip law wants at once, and the engine gets the driver's pedal (no intervention); the fall-rate limit is for comfort, and a weak pedal
   makes it too slow to save the engine on a steep grade.
 * Friction adaptation (``friction_adaptation``): while the clutch slips with torque on it, the M_K
   estimate over the believed torque at the measured travel is filtered into ``friction_scale``, and
@@ -495,7 +495,11 @@ class DriveAwayLaw:
             (np.nan_to_num(engine_wanted_nm, posinf=1e6) + c.intervention_torque_margin_nm - t_mot) / span, 0.0, 1.0
         )
         released = np.minimum(self.pedal_limit + c.intervention_release_rate_per_s * c.control_period_s, 1.0)
-        self.pedal_limit = np.where(active, wanted, released)
+        # the engine side of the stall guard: an engine pulled under it gets the driver's pedal at once
+        # (a heavy car on 12 %: the lock-up law, following the decelerating input shaft, held the engine
+        # at 0.57 of a full pedal down to the anti-stall speed)
+        sagging = w < c.stall_guard_speed_rad_s
+        self.pedal_limit = np.where(sagging, 1.0, np.where(active, wanted, released))
 
     def _lock_and_close(
         self, now_s: float, m: DriveAwayMeasurements, slip: FloatArray, travel: FloatArray

@@ -59,6 +59,11 @@ HILL_HOLD_BRAKE = 0.5
 # every downhill case, the same for both laws: 50 cases whose jerk no clutch law could change.
 HILL_HOLD_RELEASE_S = 0.5
 RAD_S_TO_RPM = 30.0 / np.pi
+# every case runs this long from the pedal press: a slow launch on a steep grade locks up after 5-12 s,
+# and its figures (and any anti-stall on the way) belong in the verdicts. The 5.5 s of the first
+# campaigns (3 s lock-up limit + window + 1 s) left 110 cases unjudged (NaN) and hid 14 anti-stall
+# openings at 7-8 s on 12 % grades.
+SCENARIO_S = 12.0
 
 
 class HillHoldPlant:
@@ -128,7 +133,12 @@ class Campaign:
     """The cases' cars (built once) and the two laws run on them."""
 
     def __init__(
-        self, cases: Sequence[Case], params: ClutchParams, table: RegulationTable, nominal: PlantParams | None = None
+        self,
+        cases: Sequence[Case],
+        params: ClutchParams,
+        table: RegulationTable,
+        nominal: PlantParams | None = None,
+        duration_s: float = SCENARIO_S,
     ) -> None:
         self.cases = list(cases)
         self.params = params
@@ -140,7 +150,7 @@ class Campaign:
         self.scenario = Scenario(
             np.array([c.pedal_level for c in self.cases]),
             np.array([c.pedal_rate_per_s for c in self.cases]),
-            params.control.max_engagement_time_s + WINDOW_S + 1.0,
+            duration_s,
         )
         self.runs = 0
 

@@ -33,7 +33,7 @@ def test_without_a_felt_clutch_the_approach_stops_at_the_earliest_plausible_kiss
     law's search range) is not 'learnt', and the approach ends at nominal - max drift."""
     params, table = load_params(), RegulationTable.from_yaml()
     case = make_case("t", 0, 0.35, 1.0, 1531.0, 1.0, False, 1.0, 1.0, 0.0, -6.0)
-    camp = Campaign([case], params, table)
+    camp = Campaign([case], params, table, duration_s=5.5)  # the approach, not the slip control after it
     control, law = regulated(params, table, 1)
     simulate(params, control, camp.scenario, camp._plant())
     assert not law.touch_point_learnt[0]

@@ -2,7 +2,7 @@
 the threshold. One sample (the idle governor's torque step as the pedal comes in) sent a hot clutch
 past its believed kiss point into SLIP_CONTROL untouched; the believed F_n⁻¹ then pulled the travel
 back, away from the clutch, and the car never locked up (robustness rand002); the slow light-pedal
-corners stalled. Shown on the same cars with the old single-sample rule (confirm_samples = 1)."""
+corners stalled (now: lock-up after 11 s). Shown on the same cars with the old single-sample rule (confirm_samples = 1)."""
 
 from __future__ import annotations
 
@@ -38,5 +38,6 @@ def test_slip_control_waits_for_torque_felt_and_the_cars_lock_up() -> None:
     assert fig.engagement_time_s[1] <= LOCK_TIME_MAX_S
     assert (fig.min_engine_speed_rad_s > params.control.stall_guard_speed_rad_s).all()
     single, _ = _run(confirm_samples=1)
-    assert not single.locked.any(), single.engagement_time_s  # the old rule: neither locks in the window
-    assert np.isnan(single.engagement_time_s).all()
+    # the old rule: rand002 never locks in the campaign's 12 s, the corner only after 11 s
+    late = np.nan_to_num(single.engagement_time_s, nan=np.inf)
+    assert (late > fig.engagement_time_s + 5.0).all(), single.engagement_time_s

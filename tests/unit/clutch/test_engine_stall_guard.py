@@ -1,0 +1,32 @@
+"""The stall guard's engine side: an engine pulled under ``stall_guard_speed_rad_s`` gets the driver's
+pedal at once. Found with the campaign's 12 s: a 1,950 kg car at 95 % pedal on 12 % (engine -10 %,
+mu0 x0.75) in LOCK_UP followed its decelerating input shaft with the engine held at 0.57 of a full
+pedal, down to the anti-stall speed (599 rpm) at 7.8 s. Shown to matter by the same car with the guard
+moved down to just above the anti-stall speed."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+from nodes.clutch.params import load_params
+from nodes.clutch.regulation import RegulationTable
+from nodes.clutch.robustness import Campaign
+from nodes.clutch.robustness_cases import make_case
+
+STEEP = make_case("x", 0, 0.95, 5.0, 1950.0, 0.75, False, 0.70, 0.9, 12.0, -1.5)
+
+
+def _figures(stall_guard_rad_s: float | None = None):
+    params = load_params()
+    if stall_guard_rad_s is not None:
+        params = replace(params, control=replace(params.control, stall_guard_speed_rad_s=stall_guard_rad_s))
+    _, fig, _ = Campaign([STEEP], params, RegulationTable.from_yaml()).regulated()
+    return fig, params
+
+
+def test_a_heavy_steep_launch_keeps_its_engine_above_the_anti_stall_speed() -> None:
+    fig, params = _figures()
+    assert not fig.stalled[0] and fig.locked[0], fig.engagement_time_s  # 692 rpm at the lowest; locked at 10.5 s
+    assert fig.min_engine_speed_rad_s[0] > params.control.anti_stall_speed_rad_s + 5.0
+    off, _ = _figures(stall_guard_rad_s=params.control.anti_stall_speed_rad_s + 1.0)
+    assert off.stalled[0], off.min_engine_speed_rad_s
