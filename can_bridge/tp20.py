@@ -129,8 +129,7 @@ class Tp20Server:
             for a in self._handlers
             for k in range(params.channels_per_address)
         )
-        rx_ids = self._rx_ids
-        clash = sorted((set(params.tx_ids) | rx_ids | {SETUP_ID + a for a in self._handlers}) & set(reserved_ids))
+        clash = sorted((set(params.tx_ids) | self._rx_ids | {SETUP_ID + a for a in self._handlers}) & set(reserved_ids))
         if clash:
             raise BridgeConfigError(
                 f"TP 2.0 IDs {[hex(i) for i in clash]} are reserved (broadcast IDs): move tx_id_base / rx_id_base"

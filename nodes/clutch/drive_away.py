@@ -42,8 +42,9 @@ Control, in terms of the engine equation J_M·dω_M/dt = M_nap - M_K (seed 001):
   worn, touch point off) then slips at the ceiling until the car catches up, instead of the
   engine racing towards the governor.
 * Stall guard: below ``stall_guard_speed_rad_s`` (above the anti-stall speed) the commanded M_K*
-  falls to what the slip law wants at once, and the engine gets the driver's pedal (no intervention); the fall-rate limit is for comfort, and a weak pedal
-  makes it too slow to save the engine on a steep grade.
+  falls to what the slip law wants at once, and the engine gets the driver's pedal (no intervention);
+  the fall-rate limit is for comfort, and a weak pedal makes it too slow to save the engine on a
+  steep grade.
 * Friction adaptation (``friction_adaptation``): while the clutch slips with torque on it, the M_K
   estimate over the believed torque at the measured travel is filtered into ``friction_scale``, and
   F_n⁻¹ asks for M_K*/scale. A hot or glazed facing (robustness suite: mu0 ±25 %, hot −20 %) gave the

@@ -54,7 +54,8 @@ BISECTION_ITERATIONS = 11
 HILL_HOLD_MAX_S = 2.0
 HILL_HOLD_BRAKE = 0.5
 # released as a hill-start assist does, not at once: from the brake that just holds the car on its
-# grade (its rear brakes alone) down to none over this time (assumed, of the order of a driver's foot coming off the brake).
+# grade (its rear brakes alone) down to none over this time (assumed, of the order of a driver's
+# foot coming off the brake).
 # Released at once, the step of the grade force into the free car gave a 10 Hz jerk of 13-21 m/s3 on
 # every downhill case, the same for both laws: 50 cases whose jerk no clutch law could change.
 HILL_HOLD_RELEASE_S = 0.5

@@ -229,7 +229,7 @@ def main(argv: list[str] | None = None) -> int:
         print(f"run_hil: {error}", file=sys.stderr)
         failure = "startup"
     finally:
-        order = ["driver", CONTAINER, "shift", "clutch", "plant", "can_bridge", "monitor", "can_bus"]
+        order = ["driver", CONTAINER, "shift", "clutch", "plant", "can_bridge", RECORDER, "can_bus"]
         # a monitor behind the graph reads its backlog to the scenario's end (lockstep) before it is stopped
         drain = {RECORDER: RECORDER_DRAIN_S} if finished and args.clock_mode == "lockstep" else {}
         for name in supervisor.stop_all(order, last=(RECORDER, "can_bus"), drain=drain):
