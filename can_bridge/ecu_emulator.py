@@ -19,7 +19,7 @@ from types import FrameType
 import can
 
 from can_bridge.broadcaster import Broadcaster
-from can_bridge.bus_factory import add_bus_arguments, choose_bus, open_bus
+from can_bridge.bus_factory import acceptance_filters, add_bus_arguments, choose_bus, open_bus
 from can_bridge.dbc_codec import DbcCodec, frame_key
 from can_bridge.diag_model import DiagModelParams
 from can_bridge.dtc import DtcDefinition, load_default_dtc_tables
@@ -113,6 +113,7 @@ class EcuEmulator:
         # nothing is broadcast before the first update_state: no plant, no frames
         self.broadcaster: Broadcaster | KernelCyclic
         self.tx_faults = TxFaults(self.codec)
+        self.received = 0  # frames handed to on_message: what the acceptance filter let through
         if kernel_cyclic:
             self.broadcaster = KernelCyclic(
                 self.codec,
@@ -160,6 +161,7 @@ class EcuEmulator:
 
     def on_message(self, message: can.Message) -> None:
         """A received frame: diagnostic requests are answered, the rest is not ours to handle."""
+        self.received += 1
         if message.is_extended_id or message.is_error_frame or message.is_remote_frame:
             return
         if self.tp20.listens_to(message.arbitration_id):
@@ -195,6 +197,7 @@ class EcuEmulator:
     def health(self) -> dict[str, object]:
         """Counters for diagnostics (see health.py)."""
         return {
+            "received": self.received,
             "tx": dict(self.broadcaster.counters.tx),
             "late": dict(self.broadcaster.counters.late),
             "skipped_cycles": dict(self.broadcaster.counters.skipped_cycles),
@@ -243,6 +246,11 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--listen-only", action="store_true")
     parser.add_argument("--allow-real-bus", action="store_true", help="permit a non-virtual interface")
     parser.add_argument("--health-file", default=None, help="write the health counters as JSON at exit")
+    parser.add_argument(
+        "--receive-all-ids",
+        action="store_true",
+        help="read every frame on the bus (a bus monitor); default: only the IDs these ECUs act on",
+    )
     args = parser.parse_args(argv)
     stop = threading.Event()
 
@@ -251,8 +259,21 @@ def main(argv: list[str] | None = None) -> None:
 
     signal.signal(signal.SIGTERM, on_signal)
     signal.signal(signal.SIGINT, on_signal)
+    bus: can.BusABC | None = None
+
+    def send(message: can.Message) -> None:
+        assert bus is not None  # nothing is sent before the first poll, after the bus is open
+        bus.send(message)
+
+    emulator = EcuEmulator(send, listen_only=args.listen_only)
+    # the ECUs' acceptance list, applied where the bus filters, as the node does (issue 16)
+    filters = None if args.receive_all_ids else acceptance_filters(emulator.acceptance_ids())
     try:
-        bus = open_bus(choose_bus(args.interface, args.channel, args.bitrate), allow_real_bus=args.allow_real_bus)
+        bus = open_bus(
+            choose_bus(args.interface, args.channel, args.bitrate),
+            allow_real_bus=args.allow_real_bus,
+            can_filters=filters,
+        )
     except CanBridgeError as exc:
         print(f"ecu_emulator: {exc}", file=sys.stderr)
         raise SystemExit(2) from exc
@@ -261,7 +282,6 @@ def main(argv: list[str] | None = None) -> None:
         timer.daemon = True
         timer.start()
     with bus:
-        emulator = EcuEmulator(bus.send, listen_only=args.listen_only)
         print("ecu_emulator: ready", flush=True)
         run(bus, emulator, SCENARIOS[args.scenario], stop)
         if args.health_file:

@@ -5,8 +5,12 @@ bus server sending to it, nothing; the frames the ECUs need still arrive."""
 
 from __future__ import annotations
 
+import json
 import socket
+import subprocess
+import sys
 import time
+from pathlib import Path
 
 import can
 import pytest
@@ -20,6 +24,7 @@ from can_bridge.tp20 import SETUP_ID
 from nodes.plant.state import PlantState
 
 CODEC = DbcCodec()
+REPO = Path(__file__).resolve().parents[3]
 FOREIGN = (0x123, 0x7DF, 0x6F1, 0x000, 0x7FF)  # none is a DBC, TP 2.0 or UDS ID of ours
 
 
@@ -124,3 +129,30 @@ def test_node_config_names_the_choice(receive_all: bool) -> None:
     cfg = CanBridgeNodeConfig(receive_all_ids=receive_all)
     cfg.validate()
     assert cfg.receive_all_ids is receive_all
+
+
+@pytest.mark.parametrize("receive_all", [False, True])
+def test_the_standalone_emulator_reads_only_its_ids_unless_told(receive_all: bool, tmp_path: Path) -> None:
+    """``python -m can_bridge.ecu_emulator`` opens its bus with the same list as the node: of 200
+    foreign frames and one TP 2.0 channel setup it reads the setup alone (``--receive-all-ids``: all)."""
+    health = tmp_path / "health.json"
+    with EmbeddedBusServer() as server:
+        cmd = [sys.executable, "-m", "can_bridge.ecu_emulator", "-i", "remote", "-c", server.url, "--scenario"]
+        cmd += ["constant", "--health-file", str(health)] + (["--receive-all-ids"] if receive_all else [])
+        emulator = subprocess.Popen(cmd, cwd=REPO, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+        tester = can.Bus(server.url, interface="remote", can_filters=acceptance_filters([(SETUP_ID + 1, False)]))
+        try:
+            assert emulator.stdout is not None and emulator.stdout.readline().strip() == "ecu_emulator: ready"
+            for i in range(200):
+                tester.send(can.Message(arbitration_id=FOREIGN[i % len(FOREIGN)], is_extended_id=False, data=b"\x01"))
+            setup = bytes((0x01, 0xC0, 0x00, 0x10, 0x00, 0x03, 0x01))  # engine ECU, tester's RX ID 0x300
+            tester.send(can.Message(arbitration_id=SETUP_ID, is_extended_id=False, data=setup))
+            answer = tester.recv(30.0)  # the frames before the setup were read (or filtered) by now
+            assert answer is not None and answer.arbitration_id == SETUP_ID + 1
+        finally:
+            tester.shutdown()
+            emulator.terminate()
+            _out, err = emulator.communicate(timeout=30)
+    assert emulator.returncode == 0, err
+    received = json.loads(health.read_text(encoding="utf-8"))["received"]
+    assert received == (201 if receive_all else 1)
