@@ -27,8 +27,11 @@ def bcm_vcan_flood(phase_s: float, out_dir: Path) -> list[Metric]:
     if os.environ.get("OCTAVIA_VCAN", "1") == "0":
         return [check(SUITE, "bcm_vcan_ran", 0, "runs", ge=1, kind=PERFORMANCE)]
     log = out_dir / "bcm_vcan_flood.log"
-    command = ["bash", str(REPO / "scripts/with_vcan.sh"), "python", "-m", "nodes.bench.can_flood"]
-    command += ["--interface", "socketcan", "--duration", f"{phase_s:g}", "--json"]
+    logs = out_dir / "bcm_vcan_flood"  # written back from the VM (--rwdir)
+    logs.mkdir(parents=True, exist_ok=True)
+    command = ["bash", str(REPO / "scripts/with_vcan.sh"), "--rwdir", str(logs), "--"]
+    command += ["python", "-m", "nodes.bench.can_flood", "--interface", "socketcan", "--duration", f"{phase_s:g}"]
+    command += ["--json", "--out-dir", str(logs)]
     with log.open("w") as handle:
         result = subprocess.run(command, cwd=REPO, stdout=handle, stderr=subprocess.STDOUT, timeout=3600)
     metrics = [Metric.from_json(ln) for ln in log.read_text(errors="replace").splitlines() if ln.startswith('{"suite"')]

@@ -262,7 +262,9 @@ def flood_metrics(phase_s: float = 30.0, out_dir: Path | None = None, interface:
                         env,
                         out_dir / "flood_traffic.log",
                     )
-                    wait_until = time.monotonic() + scaled_startup_timeout_s(30.0)
+                    # a Python generator imports numpy and parses the DBC first: under the VM tier's
+                    # emulated CPU that took over 30 s (the first BCM run gave up there)
+                    wait_until = time.monotonic() + scaled_startup_timeout_s(120.0)
                     while not any(data not in own.get(frame_id, ()) for frame_id, data, _ in listener.take()):
                         if time.monotonic() > wait_until or traffic.poll() is not None:  # it is sending now
                             raise RuntimeError(f"no foreign traffic; see {out_dir / 'flood_traffic.log'}")
@@ -339,6 +341,7 @@ def main(argv: list[str] | None = None) -> None:
     parser.add_argument("--json", action="store_true", help="also print each figure as a JSON line")
     parser.add_argument("--rate", type=float, default=2000.0)
     parser.add_argument("--duration", type=float, default=30.0)
+    parser.add_argument("--out-dir", type=Path, default=None, help="the processes' logs (default: /tmp)")
     args = parser.parse_args(argv)
     if args.traffic:
         if not 0 < args.rate <= 20_000 or not 0 < args.duration <= 600:
@@ -356,7 +359,7 @@ def main(argv: list[str] | None = None) -> None:
         return
     from nodes.common.results import format_table
 
-    metrics = flood_metrics(args.duration, interface=args.interface)
+    metrics = flood_metrics(args.duration, out_dir=args.out_dir, interface=args.interface)
     print(format_table(metrics))
     if args.json:
         for metric in metrics:

@@ -50,6 +50,12 @@ Control, in terms of the engine equation J_M·dω_M/dt = M_nap - M_K (seed 001):
   F_n⁻¹ asks for M_K*/scale. A hot or glazed facing (robustness suite: mu0 ±25 %, hot −20 %) gave the
   slip law about 0.7 of the torque it asked for, and the engine, held by the intervention to what
   the asked torque needs, ran up while the slip would not close: lock-up 4.0-4.3 s instead of ~2.5 s.
+* Engine torque adaptation (``engine_adaptation``): clear of the idle governor, the engine's reported
+  torque at the pedal it got is inverted through the believed law into a scale ``engine_scale`` on the
+  believed full-load torque, which the intervention and the torque reference then use. An engine
+  10 % weaker than believed gave the intervention 0.9 of what it asked: the engine sagged under the
+  reference, the slip law lowered M_K*, the intervention the engine's torque after it, and a heavy
+  car on 12 % at 95 % pedal rolled back (robustness suite, corner199).
 * Lock-up time guard: from ``lock_guard_start_s`` after the pedal press, SLIP_CONTROL predicts the
   lock-up from the slip and the input shaft's acceleration, t + ω_w/(dω_S/dt); later than
   ``lock_guard_goal_s`` (or no acceleration at all) the speed target falls at
@@ -137,6 +143,10 @@ class DriveAwayLaw:
         self.touch_point_mm = np.full(n, self.actuator.touch_point_mm)
         self.touch_point_learnt = np.zeros(n, dtype=bool)
         self.friction_scale = np.ones(n)  # this engagement's felt / believed clutch torque (module docstring)
+        self.engine_scale = np.ones(n)  # the engine's full load / the believed map's (module docstring)
+        self._applied_pedal = np.zeros(n)  # what the engine got last period: min(pedal, pedal_limit)
+        self._lagged_motoring_nm = np.zeros(n)  # the believed torque at that pedal through the torque lag,
+        self._lagged_full_load_nm = np.zeros(n)  # as M_mot·(1 - p) and p·M_full (s factors out of the filter)
         self._felt_samples = np.zeros(n, dtype=int)
         self._touch_samples = np.zeros(n, dtype=np.int64)
         self._touch_first_travel_mm = np.zeros(n)
@@ -159,6 +169,7 @@ class DriveAwayLaw:
         self._phase_transitions(now_s, m, pedal_on, enable)
         self._learn_touch_point(m, slip)
         self._adapt_friction(m, slip)
+        self._adapt_engine(m)
         reg = self.table.lookup(m.accelerator_pedal, self.peak_pedal_rate_per_s)
         reg["target_speed_rad_s"] = self._guard_lock_time(now_s, m, reg["target_speed_rad_s"])
         P = ClutchPhase
@@ -437,6 +448,35 @@ class DriveAwayLaw:
             adapting, self.friction_scale + k * (ratio - self.friction_scale), self.friction_scale
         )
 
+    def _adapt_engine(self, m: DriveAwayMeasurements) -> None:
+        """Clear of the idle governor: the reported torque at the pedals the engine got, inverted
+        through the believed law M_mot + p·(s·M_full - M_mot) and torque lag into s, filtered (without
+        the lag a rising torque read as a 2-5 % weaker engine)."""
+        ea = self.params.engine_adaptation
+        if ea.time_constant_s <= 0.0 or self.engine_map is None:
+            return
+        w = m.engine_speed_rad_s
+        pedal = self._applied_pedal
+        dt = self.params.control.control_period_s
+        lag = lowpass_gain(dt, ea.torque_lag_s) if ea.torque_lag_s > 0.0 else 1.0
+        t_mot = self.engine_map.motoring_torque_nm_at(w)
+        self._lagged_motoring_nm += lag * (t_mot * (1.0 - pedal) - self._lagged_motoring_nm)
+        self._lagged_full_load_nm += lag * (
+            pedal * self.engine_map.full_load_torque_nm_at(w) - self._lagged_full_load_nm
+        )
+        adapting = (
+            (pedal >= ea.min_pedal)
+            & (w > self.params.engine.idle_speed_rad_s + ea.min_speed_above_idle_rad_s)
+            & (self._lagged_full_load_nm > 1.0)
+        )
+        if not adapting.any():
+            return
+        with np.errstate(divide="ignore", invalid="ignore"):
+            seen = (m.engine_torque_nm - self._lagged_motoring_nm) / self._lagged_full_load_nm
+        seen = np.clip(np.nan_to_num(seen, nan=1.0), ea.min_scale, ea.max_scale)
+        k = lowpass_gain(dt, ea.time_constant_s)
+        self.engine_scale = np.where(adapting, self.engine_scale + k * (seen - self.engine_scale), self.engine_scale)
+
     def _learn_touch_point(self, m: DriveAwayMeasurements, slip: FloatArray) -> None:
         """OPEN (a clutch that drags while waiting), TO_TOUCH_POINT and the first samples of
         SLIP_CONTROL: the kiss point where the M_K estimate first stays above the threshold."""
@@ -477,7 +517,7 @@ class DriveAwayLaw:
         """Steady engine torque at ``pedal`` (believed map: M_mot + pedal·(M_full - M_mot))."""
         engine_map = self._believed_engine_map()
         t_mot = engine_map.motoring_torque_nm_at(speed_rad_s)
-        return t_mot + pedal * (engine_map.full_load_torque_nm_at(speed_rad_s) - t_mot)
+        return t_mot + pedal * (self.engine_scale * engine_map.full_load_torque_nm_at(speed_rad_s) - t_mot)
 
     def _believed_engine_map(self) -> EngineMap:
         if self.engine_map is None:
@@ -491,7 +531,7 @@ class DriveAwayLaw:
         w = m.engine_speed_rad_s
         engine_map = self._believed_engine_map()
         t_mot = engine_map.motoring_torque_nm_at(w)
-        span = np.maximum(engine_map.full_load_torque_nm_at(w) - t_mot, 1.0)
+        span = np.maximum(self.engine_scale * engine_map.full_load_torque_nm_at(w) - t_mot, 1.0)
         wanted = np.clip(
             (np.nan_to_num(engine_wanted_nm, posinf=1e6) + c.intervention_torque_margin_nm - t_mot) / span, 0.0, 1.0
         )
@@ -501,6 +541,7 @@ class DriveAwayLaw:
         # at 0.57 of a full pedal down to the anti-stall speed)
         sagging = w < c.stall_guard_speed_rad_s
         self.pedal_limit = np.where(sagging, 1.0, np.where(active, wanted, released))
+        self._applied_pedal = np.minimum(m.accelerator_pedal, self.pedal_limit)
 
     def _lock_and_close(
         self, now_s: float, m: DriveAwayMeasurements, slip: FloatArray, travel: FloatArray

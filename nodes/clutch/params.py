@@ -151,6 +151,19 @@ class FrictionAdaptationParams:
 
 
 @dataclass(frozen=True)
+class EngineAdaptationParams:
+    """Engine torque adaptation (drive_away.py): the engine's torque over the believed map's at the
+    pedal it was given, learnt as a scale on the believed full-load torque."""
+
+    time_constant_s: float = field(metadata=rng(0.0, 5.0))  # first-order filter of the scale; 0 = off
+    torque_lag_s: float = field(metadata=rng(0.0, 1.0))  # the believed first-order torque lag
+    min_pedal: float = field(metadata=rng(0.01, 1.0))  # the ratio of a small pedal's torque is noise
+    min_speed_above_idle_rad_s: float = field(metadata=rng(0.0, 100.0))  # clear of the idle governor
+    min_scale: float = field(metadata=rng(0.2, 1.0))  # the learnt scale is kept within these
+    max_scale: float = field(metadata=rng(1.0, 3.0))
+
+
+@dataclass(frozen=True)
 class ClutchParams:
     """Everything ``ClutchController`` needs besides the regulation table."""
 
@@ -161,6 +174,7 @@ class ClutchParams:
     control: ControlParams
     touch_point: TouchPointParams
     friction_adaptation: FrictionAdaptationParams
+    engine_adaptation: EngineAdaptationParams
 
     def __post_init__(self) -> None:
         if self.clamp_force.touch_point_mm >= self.actuator.max_travel_mm:

@@ -98,3 +98,16 @@ clutch:
     min_slip_rad_s: 10.0        # the estimate M_nap - J_M dw/dt is the clutch torque only while it slips
     min_scale: 0.5
     max_scale: 1.5
+  # Engine torque adaptation (drive_away.py): an engine weaker than the believed map (robustness suite:
+  # full load -10 %) gave the launch intervention's pedal limit 0.9 of the torque it asked for; the
+  # engine sagged under the speed reference, the slip law lowered M_K*, the intervention lowered the
+  # engine's torque after it, and a 1,950 kg car at 95 % on 12 % rolled back after 6 s (corner199).
+  # While the engine runs clear of its idle governor at a pedal that gives torque, its reported torque
+  # is inverted through the believed law M_mot + p (s M_full - M_mot) into s, filtered.
+  engine_adaptation:
+    time_constant_s: 0.3        # several times the engine's torque lag
+    torque_lag_s: 0.05          # believed: injection + manifold filling (the plant's value, assumed there too)
+    min_pedal: 0.1
+    min_speed_above_idle_rad_s: 10.0  # ~100 rpm over idle: the governor's P part is then negative
+    min_scale: 0.7
+    max_scale: 1.3

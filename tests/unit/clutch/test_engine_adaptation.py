@@ -1,0 +1,46 @@
+"""Engine torque adaptation: an engine weaker than the controller's map (robustness suite: full load
+-10 %, which the controller is never told) is learnt from its reported torque, and the launch
+intervention then gives it the pedal that yields the torque the slip law asks for. Checked against
+the perturbed plant's true full-load scale, and shown to matter by the same cars with the adaptation
+off (time constant 0): the heavy car on 12 % then rolls back and never locks up."""
+
+from __future__ import annotations
+
+from dataclasses import replace
+
+import numpy as np
+
+from nodes.clutch.batch_sim import regulated, simulate
+from nodes.clutch.metrics import figures
+from nodes.clutch.params import load_params
+from nodes.clutch.regulation import RegulationTable
+from nodes.clutch.robustness import WINDOW_S, Campaign
+from nodes.clutch.robustness_cases import make_case
+
+# corner199 of the robustness suite (1,950 kg, 95 % at 5 /s, 12 %, engine -10 %; never locked up in 12 s
+# without the adaptation) and the nominal car with the -10 % engine on the flat, 55 % at 1 /s
+CASES = (
+    ("x", 0, 0.95, 5.0, 1950.0, 1.25, False, 0.70, 0.90, 12.0, 1.5),
+    ("x", 1, 0.55, 1.0, 1531.0, 1.0, False, 1.0, 0.90, 0.0, 0.0),
+)
+
+
+def _run(time_constant_s: float | None = None):
+    params = load_params()
+    if time_constant_s is not None:
+        params = replace(params, engine_adaptation=replace(params.engine_adaptation, time_constant_s=time_constant_s))
+    cases = [make_case(*c) for c in CASES]
+    camp = Campaign(cases, params, RegulationTable.from_yaml())
+    control, law = regulated(params, camp.table, len(cases))
+    traces = simulate(params, control, camp.scenario, camp._plant())
+    fig = figures(traces, law.start_time_s, WINDOW_S, params.control.anti_stall_speed_rad_s)
+    return fig, law, np.array([c.engine_torque_scale for c in cases])
+
+
+def test_the_learnt_engine_is_the_plants_and_the_heavy_car_climbs() -> None:
+    fig, law, true_scale = _run()
+    assert np.allclose(law.engine_scale, true_scale, atol=0.03), (law.engine_scale, true_scale)
+    assert fig.locked.all() and not fig.stalled.any(), fig.engagement_time_s
+    off, law_off, _ = _run(time_constant_s=0.0)
+    assert np.all(law_off.engine_scale == 1.0)
+    assert not off.locked[0], off.engagement_time_s  # without it the heavy car rolls back: never locked
