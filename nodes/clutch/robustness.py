@@ -28,6 +28,7 @@ from pathlib import Path
 import numpy as np
 
 from nodes.clutch.batch_sim import Scenario, constant_rate, regulated, simulate
+from nodes.clutch.climb_bound import climb_surplus_n
 from nodes.clutch.metrics import EngagementFigures, Traces, figures
 from nodes.clutch.params import ClutchParams, load_params
 from nodes.clutch.regulation import RegulationTable
@@ -41,7 +42,8 @@ from nodes.clutch.robustness_cases import (
     all_cases,
     judge,
 )
-from nodes.common.results import Metric, check, report
+from nodes.common.engine_map import EngineMap
+from nodes.common.results import VALIDATION, Metric, check, report
 from nodes.plant.batch_varied import VariedBatchPlant, perturbed
 from nodes.plant.params import PlantParams
 from nodes.plant.params import load_params as load_plant_params
@@ -239,7 +241,16 @@ def evaluate(
             "slip_energy_j": reg.slip_energy_j,
             "naive_slip_energy_j": naive.slip_energy_j,
             "batch_runs": np.full(len(cases), camp.runs),
+            "climb_surplus_n": climb_surplus(camp),
         }
+
+
+def climb_surplus(camp: Campaign) -> np.ndarray:
+    """Per case the closed-form climb bound (``climb_bound.py``): <= 0, no clutch law pulls it away."""
+    engine_map = EngineMap.from_yaml(camp.nominal.engine.map_file)
+    return np.array(
+        [climb_surplus_n(p, c.pedal_level, c.grade_rad, engine_map) for p, c in zip(camp.plant_params, camp.cases)]
+    )
 
 
 def _worst(values: np.ndarray, mask: np.ndarray, largest: bool) -> int | None:
@@ -275,6 +286,30 @@ def campaign_metrics(cases: Sequence[Case], r: dict[str, np.ndarray], verdicts: 
         check(SUITE, "share_launch_engine_speed_le_4000rpm", shares["launch_engine_speed"], "-", ge=1.0),
         report(SUITE, "share_naive_stalled", float(np.mean(r["naive_stalled"])), "-"),
     ]
+    # the closed-form climb bound: where the engine cannot hold the car on its grade at that pedal, no
+    # clutch law locks up; the shares among the rest say what is left to the controller (reports only:
+    # the targets above stay as the issue set them)
+    climbs = r["climb_surplus_n"] > 0.0
+    never = ~np.isfinite(r["engagement_time_s"])
+    metrics += [
+        report(SUITE, "cases_no_clutch_law_can_climb", int(np.count_nonzero(~climbs)), "-"),
+        report(SUITE, "cases_never_locked_12s", int(np.count_nonzero(never)), "-"),
+        check(SUITE, "cases_climb_bound_violated", int(np.count_nonzero(~climbs & ~never)), "-", le=0, kind=VALIDATION),
+    ]
+    for label, flags in (
+        ("oscillation_reduction_ge_0.5", verdicts.oscillation_ok),
+        ("jerk_10hz_reduction_ge_0.3", verdicts.jerk_ok),
+    ):
+        metrics.append(report(SUITE, f"share_{label}_of_climbable", float(np.mean(flags[climbs])), "-"))
+    lock_climbable = verdicts.lock_applies & climbs
+    metrics.append(
+        report(
+            SUITE,
+            f"share_lock_up_le_3s_grade_le_{LOCK_GRADE_MAX_PERCENT:g}pct_of_climbable",
+            float(np.mean(verdicts.lock_ok[lock_climbable])) if lock_climbable.any() else float("nan"),
+            "-",
+        )
+    )
     names = [c.name for c in cases]
     everywhere = np.ones(len(cases), dtype=bool)
     for label, key, mask, largest, unit in (
