@@ -58,7 +58,7 @@ class Scenario:
         return np.clip(self.pedal_rate_per_s * max(t_s, 0.0), 0.0, self.pedal_level) if t_s >= 0 else np.zeros(self.n)
 
 
-class _Controller(Protocol):
+class Controller(Protocol):
     """Returns (release-travel setpoint [mm], accelerator-pedal limit [0..1]) per element."""
 
     def __call__(
@@ -66,7 +66,7 @@ class _Controller(Protocol):
     ) -> tuple[FloatArray, FloatArray]: ...
 
 
-def regulated(params: ClutchParams, table: RegulationLookup, n: int) -> tuple[_Controller, DriveAwayLaw]:
+def regulated(params: ClutchParams, table: RegulationLookup, n: int) -> tuple[Controller, DriveAwayLaw]:
     """The drive-away law as a batch controller (also returns the law, for its start times)."""
     law = DriveAwayLaw(params, table, n)
 
@@ -83,7 +83,7 @@ def regulated(params: ClutchParams, table: RegulationLookup, n: int) -> tuple[_C
     return control, law
 
 
-def constant_rate(params: ClutchParams, rate_mm_s: FloatArray) -> tuple[_Controller, ConstantRateEngagement]:
+def constant_rate(params: ClutchParams, rate_mm_s: FloatArray) -> tuple[Controller, ConstantRateEngagement]:
     naive = ConstantRateEngagement(params, rate_mm_s)
 
     def control(now_s: float, state: dict[str, FloatArray], pedal: FloatArray) -> tuple[FloatArray, FloatArray]:
@@ -93,14 +93,28 @@ def constant_rate(params: ClutchParams, rate_mm_s: FloatArray) -> tuple[_Control
 
 
 def simulate(
-    params: ClutchParams, control: _Controller, scenario: Scenario, plant: BatchPlantLike, plant_dt_s: float = 1e-3
+    params: ClutchParams,
+    control: Controller,
+    scenario: Scenario,
+    plant: BatchPlantLike,
+    plant_dt_s: float = 1e-3,
+    controlled_pre_roll: bool = False,
 ) -> Traces:
-    """Run the scenario; returns the 100 Hz traces from t = 0 on."""
+    """Run the scenario; returns the 100 Hz traces from t = 0 on. ``controlled_pre_roll``: the
+    controllers already run in the pre-roll (pedal released), as on a car, where a law that watches
+    the clutch while it waits sees one that drags there; otherwise the clutch waits at the nominal
+    touch point + margin without them (the optimiser's and suite "clutch"'s rig)."""
     period = params.control.control_period_s
     sub = max(1, int(round(period / plant_dt_s)))
     n = scenario.n
     wait = np.full(n, params.clamp_force.touch_point_mm + params.control.approach_margin_mm)
-    state = plant.step(np.zeros(n), wait, max(1, int(round(scenario.pre_roll_s / plant_dt_s))))
+    if controlled_pre_roll:
+        state = plant.step(np.zeros(n), wait, sub)  # a first state for the controllers to read
+        for k in range(1, max(1, int(round(scenario.pre_roll_s / period)))):
+            setpoint, _ = control(-scenario.pre_roll_s + k * period, state, np.zeros(n))
+            state = plant.step(np.zeros(n), setpoint, sub)
+    else:
+        state = plant.step(np.zeros(n), wait, max(1, int(round(scenario.pre_roll_s / plant_dt_s))))
     rows: dict[str, list[NDArray[Any]]] = {  # float traces, and the bool ones (clutch_locked, engine_stalled)
         k: []
         for k in (

@@ -27,7 +27,7 @@ from pathlib import Path
 
 import numpy as np
 
-from nodes.clutch.batch_sim import Scenario, constant_rate, regulated, simulate
+from nodes.clutch.batch_sim import Controller, Scenario, constant_rate, regulated, simulate
 from nodes.clutch.climb_bound import climb_surplus_n
 from nodes.clutch.metrics import EngagementFigures, Traces, figures
 from nodes.clutch.params import ClutchParams, load_params
@@ -142,7 +142,11 @@ class Campaign:
         table: RegulationTable,
         nominal: PlantParams | None = None,
         duration_s: float = SCENARIO_S,
+        controlled_pre_roll: bool = True,
     ) -> None:
+        """``controlled_pre_roll`` False: the controllers start cold at the pedal press (a clutch node
+        that starts or restarts with the engine running)."""
+        self.controlled_pre_roll = controlled_pre_roll
         self.cases = list(cases)
         self.params = params
         self.table = table
@@ -161,6 +165,15 @@ class Campaign:
         plant = VariedBatchPlant(self.plant_params, 1e-3, gear=1, grade_rad=self.grade_rad, parallel=True)
         return HillHoldPlant(plant, self.scenario, self.mass_kg, self.params.control.pedal_drive_threshold)
 
+    def simulate(self, control: Controller) -> Traces:
+        """One batch run on fresh cars, the controllers running from the pre-roll on: a law that
+        watches the clutch while it waits sees one that drags there (touch point offset > 0), as on a
+        car. Without them a dragging clutch pulled against the hill-hold brake, which let go at once at
+        the pedal press: a jerk of 18-20 m/s3 at t = 0 under both laws, in 47 of the 59 jerk failures."""
+        return simulate(
+            self.params, control, self.scenario, self._plant(), controlled_pre_roll=self.controlled_pre_roll
+        )
+
     def _figures(self, traces: Traces, start_s: np.ndarray) -> EngagementFigures:
         self.runs += 1
         return figures(traces, start_s, WINDOW_S, self.params.control.anti_stall_speed_rad_s)
@@ -168,12 +181,12 @@ class Campaign:
     def regulated(self) -> tuple[Traces, EngagementFigures, np.ndarray]:
         """Traces, figures and the pedal-press (engagement start) times of the frozen law."""
         control, law = regulated(self.params, self.table, len(self.cases))
-        traces = simulate(self.params, control, self.scenario, self._plant())
+        traces = self.simulate(control)
         return traces, self._figures(traces, law.start_time_s), law.start_time_s.copy()
 
     def naive(self, rates_mm_s: np.ndarray) -> tuple[Traces, EngagementFigures]:
         control, naive = constant_rate(self.params, rates_mm_s)
-        traces = simulate(self.params, control, self.scenario, self._plant())
+        traces = self.simulate(control)
         return traces, self._figures(traces, naive.start_time_s)
 
     def equal_time_rates(self, target_s: np.ndarray, progress=None) -> np.ndarray:

@@ -2,7 +2,7 @@
 -10 %, which the controller is never told) is learnt from its reported torque, and the launch
 intervention then gives it the pedal that yields the torque the slip law asks for. Checked against
 the perturbed plant's true full-load scale, and shown to matter by the same cars with the adaptation
-off (time constant 0): the heavy car on 12 % then rolls back and never locks up."""
+off (time constant 0): the heavy car on 12 % then locks up over 3 s later, if at all."""
 
 from __future__ import annotations
 
@@ -10,7 +10,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from nodes.clutch.batch_sim import regulated, simulate
+from nodes.clutch.batch_sim import regulated
 from nodes.clutch.metrics import figures
 from nodes.clutch.params import load_params
 from nodes.clutch.regulation import RegulationTable
@@ -32,7 +32,7 @@ def _run(time_constant_s: float | None = None):
     cases = [make_case(*c) for c in CASES]
     camp = Campaign(cases, params, RegulationTable.from_yaml())
     control, law = regulated(params, camp.table, len(cases))
-    traces = simulate(params, control, camp.scenario, camp._plant())
+    traces = camp.simulate(control)
     fig = figures(traces, law.start_time_s, WINDOW_S, params.control.anti_stall_speed_rad_s)
     return fig, law, np.array([c.engine_torque_scale for c in cases])
 
@@ -43,4 +43,7 @@ def test_the_learnt_engine_is_the_plants_and_the_heavy_car_climbs() -> None:
     assert fig.locked.all() and not fig.stalled.any(), fig.engagement_time_s
     off, law_off, _ = _run(time_constant_s=0.0)
     assert np.all(law_off.engine_scale == 1.0)
-    assert not off.locked[0], off.engagement_time_s  # without it the heavy car rolls back: never locked
+    # without it the heavy car sags back (never locked in 12 s with a cold-started controller; 10.4 s
+    # when the controller runs from the pre-roll on)
+    late = np.nan_to_num(off.engagement_time_s[0], nan=np.inf)
+    assert late > fig.engagement_time_s[0] + 3.0, (off.engagement_time_s, fig.engagement_time_s)

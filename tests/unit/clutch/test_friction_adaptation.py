@@ -9,7 +9,7 @@ from dataclasses import replace
 
 import numpy as np
 
-from nodes.clutch.batch_sim import regulated, simulate
+from nodes.clutch.batch_sim import regulated
 from nodes.clutch.metrics import figures
 from nodes.clutch.params import load_params
 from nodes.clutch.regulation import RegulationTable
@@ -34,7 +34,7 @@ def _run(time_constant_s: float | None = None):
     cases = [make_case(*c) for c in CASES]
     camp = Campaign(cases, params, RegulationTable.from_yaml())
     control, law = regulated(params, camp.table, len(cases))
-    traces = simulate(params, control, camp.scenario, camp._plant())
+    traces = camp.simulate(control)
     fig = figures(traces, law.start_time_s, WINDOW_S, params.control.anti_stall_speed_rad_s)
     return fig, law, np.array([c.friction_scale for c in cases])
 

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from nodes.clutch.batch_sim import regulated, simulate
+from nodes.clutch.batch_sim import regulated
 from nodes.clutch.params import load_params
 from nodes.clutch.regulation import RegulationTable
 from nodes.clutch.robustness import Campaign
@@ -19,7 +19,7 @@ def test_learnt_kiss_point_is_the_plants_and_the_engine_stays_above_anti_stall()
     cases = [make_case("t", i, 0.35, 1.0, 1531.0, 1.0, False, 1.0, 1.0, 0.0, tp) for i, tp in enumerate(OFFSETS_MM)]
     camp = Campaign(cases, params, table)
     control, law = regulated(params, table, len(cases))
-    traces = simulate(params, control, camp.scenario, camp._plant())
+    traces = camp.simulate(control)
     truth = np.array([p.clutch.touch_point_mm for p in camp.plant_params])
     assert np.allclose(truth - truth[2], OFFSETS_MM)  # the cars really differ as named
     assert law.touch_point_learnt.all()
@@ -35,6 +35,6 @@ def test_without_a_felt_clutch_the_approach_stops_at_the_earliest_plausible_kiss
     case = make_case("t", 0, 0.35, 1.0, 1531.0, 1.0, False, 1.0, 1.0, 0.0, -6.0)
     camp = Campaign([case], params, table, duration_s=5.5)  # the approach, not the slip control after it
     control, law = regulated(params, table, 1)
-    simulate(params, control, camp.scenario, camp._plant())
+    camp.simulate(control)
     assert not law.touch_point_learnt[0]
     assert law.touch_point_mm[0] == params.clamp_force.touch_point_mm

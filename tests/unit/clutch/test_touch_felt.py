@@ -2,7 +2,11 @@
 the threshold. One sample (the idle governor's torque step as the pedal comes in) sent a hot clutch
 past its believed kiss point into SLIP_CONTROL untouched; the believed F_n⁻¹ then pulled the travel
 back, away from the clutch, and the car never locked up (robustness rand002); the slow light-pedal
-corners stalled (now: lock-up after 11 s). Shown on the same cars with the old single-sample rule (confirm_samples = 1)."""
+corners stalled (now: lock-up after 11 s). Shown on the same cars with the old single-sample rule (confirm_samples = 1).
+The blip comes with a controller that starts cold at the pedal press (a clutch node started or restarted
+with the engine running): the campaign's rig with the controllers already running in the pre-roll
+gives the estimator time to settle, and there the single-sample rule locks these cars up as fast.
+So these cars run cold-started."""
 
 from __future__ import annotations
 
@@ -27,7 +31,8 @@ def _run(confirm_samples: int | None = None):
     params = load_params()
     if confirm_samples is not None:
         params = replace(params, touch_point=replace(params.touch_point, confirm_samples=confirm_samples))
-    _, fig, _ = Campaign([make_case(*c) for c in CASES], params, RegulationTable.from_yaml()).regulated()
+    cases = [make_case(*c) for c in CASES]
+    _, fig, _ = Campaign(cases, params, RegulationTable.from_yaml(), controlled_pre_roll=False).regulated()
     return fig, params
 
 
