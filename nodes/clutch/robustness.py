@@ -169,7 +169,8 @@ class Campaign:
         """One batch run on fresh cars, the controllers running from the pre-roll on: a law that
         watches the clutch while it waits sees one that drags there (touch point offset > 0), as on a
         car. Without them a dragging clutch pulled against the hill-hold brake, which let go at once at
-        the pedal press: a jerk of 18-20 m/s3 at t = 0 under both laws, in 47 of the 59 jerk failures."""
+        the pedal press: 17.9 and 20.2 m/s3 at t = 0.04 s on the two cars traced, under both laws (47 of
+        the 59 jerk failures then were cars whose clutch bites early)."""
         return simulate(
             self.params, control, self.scenario, self._plant(), controlled_pre_roll=self.controlled_pre_roll
         )
