@@ -233,7 +233,8 @@ def flood_metrics(phase_s: float = 30.0, out_dir: Path | None = None, interface:
         thread = threading.Thread(target=listener.run, name="flood-listener", daemon=True)
         thread.start()
         try:
-            deadline = time.monotonic() + 2 * scaled_startup_timeout_s(60.0)
+            # rclpy under the VM tier's emulated CPU takes tens of seconds to start (tests/vcan: 180 s)
+            deadline = time.monotonic() + scaled_startup_timeout_s(180.0)
             while not any(f[0] == 0x280 for f in listener.frames):  # the bridge broadcasts
                 if time.monotonic() > deadline or bridge.poll() is not None:
                     raise RuntimeError(f"the bridge did not broadcast; see {bridge_log}")
