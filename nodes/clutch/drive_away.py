@@ -449,7 +449,7 @@ class DriveAwayLaw:
         )
 
     def _adapt_engine(self, m: DriveAwayMeasurements) -> None:
-        """Clear of the idle governor: the reported torque at the pedals the engine got, inverted
+        """In the drive-away, clear of the idle governor: the reported torque at the pedals the engine got, inverted
         through the believed law M_mot + p·(s·M_full - M_mot) and torque lag into s, filtered (without
         the lag a rising torque read as a 2-5 % weaker engine)."""
         ea = self.params.engine_adaptation
@@ -464,8 +464,11 @@ class DriveAwayLaw:
         self._lagged_full_load_nm += lag * (
             pedal * self.engine_map.full_load_torque_nm_at(w) - self._lagged_full_load_nm
         )
+        # in the drive-away only: there this law's limit is the only one on the pedal (in the graph the
+        # shift controller's torque cut during a shift would read as a weaker engine)
         adapting = (
-            (pedal >= ea.min_pedal)
+            np.isin(self.phase, (ClutchPhase.SLIP_CONTROL, ClutchPhase.LOCK_UP))
+            & (pedal >= ea.min_pedal)
             & (w > self.params.engine.idle_speed_rad_s + ea.min_speed_above_idle_rad_s)
             & (self._lagged_full_load_nm > 1.0)
         )

@@ -102,7 +102,8 @@ clutch:
   # full load -10 %) gave the launch intervention's pedal limit 0.9 of the torque it asked for; the
   # engine sagged under the speed reference, the slip law lowered M_K*, the intervention lowered the
   # engine's torque after it, and a 1,950 kg car at 95 % on 12 % rolled back after 6 s (corner199).
-  # While the engine runs clear of its idle governor at a pedal that gives torque, its reported torque
+  # In slip control and lock-up (the shift controller's torque cuts elsewhere would read as a weak engine),
+  # while the engine runs clear of its idle governor at a pedal that gives torque, its reported torque
   # is inverted through the believed law M_mot + p (s M_full - M_mot) into s, filtered.
   engine_adaptation:
     time_constant_s: 0.3        # several times the engine's torque lag

@@ -18,10 +18,11 @@ from nodes.clutch.robustness import WINDOW_S, Campaign
 from nodes.clutch.robustness_cases import make_case
 
 # corner199 of the robustness suite (1,950 kg, 95 % at 5 /s, 12 %, engine -10 %; never locked up in 12 s
-# without the adaptation) and the nominal car with the -10 % engine on the flat, 55 % at 1 /s
+# without the adaptation) and the nominal car with the -10 % engine on the flat, 95 % at 5 /s (learning
+# needs the engine clear of the idle governor in slip, so not a weak pedal)
 CASES = (
     ("x", 0, 0.95, 5.0, 1950.0, 1.25, False, 0.70, 0.90, 12.0, 1.5),
-    ("x", 1, 0.55, 1.0, 1531.0, 1.0, False, 1.0, 0.90, 0.0, 0.0),
+    ("x", 1, 0.95, 5.0, 1531.0, 1.0, False, 1.0, 0.90, 0.0, 0.0),
 )
 
 
