@@ -166,7 +166,8 @@ class Campaign:
         return HillHoldPlant(plant, self.scenario, self.mass_kg, self.params.control.pedal_drive_threshold)
 
     def simulate(self, control: Controller) -> Traces:
-        """One batch run on fresh cars, the controllers running from the pre-roll on: a law that
+        """One batch run on fresh cars, the controllers running from the pre-roll on (unless the
+        campaign was made with ``controlled_pre_roll=False``): a law that
         watches the clutch while it waits sees one that drags there (touch point offset > 0), as on a
         car. Without them a dragging clutch pulled against the hill-hold brake, which let go at once at
         the pedal press: 17.9 and 20.2 m/s3 at t = 0.04 s on the two cars traced, under both laws (47 of
