@@ -7,7 +7,7 @@ from __future__ import annotations
 import numpy as np
 
 from nodes.clutch.batch_sim import Scenario
-from nodes.clutch.robustness import HillHoldPlant
+from nodes.clutch.hill_hold import HillHoldPlant
 from nodes.common.ride_jerk import ride_jerk
 from nodes.plant.batch_varied import VariedBatchPlant
 from nodes.plant.params import load_params
