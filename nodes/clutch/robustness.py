@@ -29,6 +29,7 @@ import numpy as np
 
 from nodes.clutch.batch_sim import Controller, Scenario, constant_rate, regulated, simulate
 from nodes.clutch.climb_bound import climb_surplus_n
+from nodes.clutch.drive_away import DriveAwayLaw
 from nodes.clutch.hill_hold import HillHoldPlant
 from nodes.clutch.metrics import EngagementFigures, Traces, figures
 from nodes.clutch.params import ClutchParams, load_params
@@ -123,9 +124,14 @@ class Campaign:
 
     def regulated(self) -> tuple[Traces, EngagementFigures, np.ndarray]:
         """Traces, figures and the pedal-press (engagement start) times of the frozen law."""
+        traces, fig, law = self.regulated_run()
+        return traces, fig, law.start_time_s.copy()
+
+    def regulated_run(self) -> tuple[Traces, EngagementFigures, DriveAwayLaw]:
+        """The same with the law itself, for what it learnt (touch point, friction, engine)."""
         control, law = regulated(self.params, self.table, len(self.cases))
         traces = self.simulate(control)
-        return traces, self._figures(traces, law.start_time_s), law.start_time_s.copy()
+        return traces, self._figures(traces, law.start_time_s), law
 
     def naive(self, rates_mm_s: np.ndarray) -> tuple[Traces, EngagementFigures]:
         control, naive = constant_rate(self.params, rates_mm_s)

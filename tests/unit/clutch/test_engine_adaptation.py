@@ -10,11 +10,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from nodes.clutch.batch_sim import regulated
-from nodes.clutch.metrics import figures
 from nodes.clutch.params import load_params
 from nodes.clutch.regulation import RegulationTable
-from nodes.clutch.robustness import WINDOW_S, Campaign
+from nodes.clutch.robustness import Campaign
 from nodes.clutch.robustness_cases import make_case
 
 # corner199 of the robustness suite (1,950 kg, 95 % at 5 /s, 12 %, engine -10 %; never locked up in 12 s
@@ -31,10 +29,7 @@ def _run(time_constant_s: float | None = None):
     if time_constant_s is not None:
         params = replace(params, engine_adaptation=replace(params.engine_adaptation, time_constant_s=time_constant_s))
     cases = [make_case(*c) for c in CASES]
-    camp = Campaign(cases, params, RegulationTable.from_yaml())
-    control, law = regulated(params, camp.table, len(cases))
-    traces = camp.simulate(control)
-    fig = figures(traces, law.start_time_s, WINDOW_S, params.control.anti_stall_speed_rad_s)
+    _, fig, law = Campaign(cases, params, RegulationTable.from_yaml()).regulated_run()
     return fig, law, np.array([c.engine_torque_scale for c in cases])
 
 

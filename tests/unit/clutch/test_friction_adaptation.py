@@ -9,11 +9,9 @@ from dataclasses import replace
 
 import numpy as np
 
-from nodes.clutch.batch_sim import regulated
-from nodes.clutch.metrics import figures
 from nodes.clutch.params import load_params
 from nodes.clutch.regulation import RegulationTable
-from nodes.clutch.robustness import WINDOW_S, Campaign
+from nodes.clutch.robustness import Campaign
 from nodes.clutch.robustness_cases import LOCK_TIME_MAX_S, make_case
 
 # rand037 and rand020 of the robustness suite (hot, mu0 x0.91 / x0.75; 4.0 / 4.3 s to lock without
@@ -32,10 +30,7 @@ def _run(time_constant_s: float | None = None):
             params, friction_adaptation=replace(params.friction_adaptation, time_constant_s=time_constant_s)
         )
     cases = [make_case(*c) for c in CASES]
-    camp = Campaign(cases, params, RegulationTable.from_yaml())
-    control, law = regulated(params, camp.table, len(cases))
-    traces = camp.simulate(control)
-    fig = figures(traces, law.start_time_s, WINDOW_S, params.control.anti_stall_speed_rad_s)
+    _, fig, law = Campaign(cases, params, RegulationTable.from_yaml()).regulated_run()
     return fig, law, np.array([c.friction_scale for c in cases])
 
 
