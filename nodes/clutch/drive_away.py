@@ -469,7 +469,10 @@ class DriveAwayLaw:
         adapting = (
             np.isin(self.phase, (ClutchPhase.SLIP_CONTROL, ClutchPhase.LOCK_UP))
             & (pedal >= ea.min_pedal)
-            & (w > self.params.engine.idle_speed_rad_s + ea.min_speed_above_idle_rad_s)
+            & (
+                (w > self.params.engine.idle_speed_rad_s + ea.min_speed_above_idle_rad_s)
+                | (pedal > ea.governor_max_pedal)
+            )
             & (self._lagged_full_load_nm > 1.0)
         )
         if not adapting.any():

@@ -159,6 +159,7 @@ class EngineAdaptationParams:
     torque_lag_s: float = field(metadata=rng(0.0, 1.0))  # the believed first-order torque lag
     min_pedal: float = field(metadata=rng(0.01, 1.0))  # the ratio of a small pedal's torque is noise
     min_speed_above_idle_rad_s: float = field(metadata=rng(0.0, 100.0))  # clear of the idle governor
+    governor_max_pedal: float = field(metadata=rng(0.0, 1.0))  # or a pedal above the governor's authority
     min_scale: float = field(metadata=rng(0.2, 1.0))  # the learnt scale is kept within these
     max_scale: float = field(metadata=rng(1.0, 3.0))
 

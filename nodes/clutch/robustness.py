@@ -28,15 +28,16 @@ from pathlib import Path
 import numpy as np
 
 from nodes.clutch.batch_sim import Controller, Scenario, constant_rate, regulated, simulate
-from nodes.clutch.climb_bound import climb_surplus_n
 from nodes.clutch.drive_away import DriveAwayLaw
 from nodes.clutch.hill_hold import HillHoldPlant
+from nodes.clutch.launch_reference import physics_references
 from nodes.clutch.metrics import EngagementFigures, Traces, figures
 from nodes.clutch.params import ClutchParams, load_params
 from nodes.clutch.regulation import RegulationTable
 from nodes.clutch.robustness_cases import (
     LAUNCH_SPEED_MAX_RPM,
     LOCK_GRADE_MAX_PERCENT,
+    LOCK_TIME_MAX_S,
     OFF_GRID_PEDAL_LEVELS,
     SHARE_MIN,
     Case,
@@ -44,7 +45,6 @@ from nodes.clutch.robustness_cases import (
     all_cases,
     judge,
 )
-from nodes.common.engine_map import EngineMap
 from nodes.common.results import VALIDATION, Metric, check, report
 from nodes.plant.batch_varied import VariedBatchPlant, perturbed
 from nodes.plant.params import PlantParams
@@ -203,16 +203,8 @@ def evaluate(
             "slip_energy_j": reg.slip_energy_j,
             "naive_slip_energy_j": naive.slip_energy_j,
             "batch_runs": np.full(len(cases), camp.runs),
-            "climb_surplus_n": climb_surplus(camp),
+            **physics_references(camp.plant_params, camp.cases, params.control.anti_stall_speed_rad_s),
         }
-
-
-def climb_surplus(camp: Campaign) -> np.ndarray:
-    """Per case the closed-form climb bound (``climb_bound.py``): <= 0, no clutch law pulls it away."""
-    engine_map = EngineMap.from_yaml(camp.nominal.engine.map_file)
-    return np.array(
-        [climb_surplus_n(p, c.pedal_level, c.grade_rad, engine_map) for p, c in zip(camp.plant_params, camp.cases)]
-    )
 
 
 def _worst(values: np.ndarray, mask: np.ndarray, largest: bool) -> int | None:
@@ -272,6 +264,22 @@ def campaign_metrics(cases: Sequence[Case], r: dict[str, np.ndarray], verdicts: 
             "-",
         )
     )
+    # the idealised launch (no comfort limit): where even it locks up after 3 s the target is physics'
+    ideal, t_lock = r["idealised_lock_time_s"], np.nan_to_num(r["engagement_time_s"], nan=np.inf)
+    within = verdicts.lock_applies & (ideal <= LOCK_TIME_MAX_S)
+    excess = (t_lock - ideal)[np.isfinite(t_lock)]
+    metrics += [
+        report(
+            SUITE,
+            "cases_lock_target_beyond_idealised_launch",
+            int(np.count_nonzero(verdicts.lock_applies & ~within)),
+            "-",
+        ),
+        report(SUITE, "share_lock_up_le_3s_of_idealised_within", float(np.mean(verdicts.lock_ok[within])), "-"),
+        report(SUITE, "cases_locked_before_idealised_launch", int(np.count_nonzero(t_lock < ideal)), "-"),
+        report(SUITE, "lock_up_time_over_idealised_median", float(np.median(excess)), "s"),
+        report(SUITE, "lock_up_time_over_idealised_p95", float(np.percentile(excess, 95)), "s"),
+    ]
     names = [c.name for c in cases]
     everywhere = np.ones(len(cases), dtype=bool)
     for label, key, mask, largest, unit in (

@@ -110,5 +110,6 @@ clutch:
     torque_lag_s: 0.05          # believed: injection + manifold filling (the plant's value, assumed there too)
     min_pedal: 0.1
     min_speed_above_idle_rad_s: 10.0  # ~100 rpm over idle: the governor's P part is then negative
+    governor_max_pedal: 0.6     # believed idle-governor authority: above it the pedal sets the torque
     min_scale: 0.7
     max_scale: 1.3
