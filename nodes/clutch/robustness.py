@@ -15,12 +15,13 @@ Figures per case (``metrics.py``): oscillation reduction, jerk reduction (ride-c
 acceleration low-passed at 10 Hz; the raw 100 Hz difference is reported beside), stall,
 engagement (lock-up) time and the launch engine speed: the largest engine speed from the pedal
 press to lock-up (after lock-up the engine speed is the car's speed in 1st gear, which the batch
-plant never shifts out of; that figure, ``max_engine_speed_rpm``, is written too).
+plant never shifts out of; that figure, ``max_engine_speed_rpm``, is written too). The rows, the
+per-case CSV and the holdout campaign on cars of a seed never used to write the law's rules:
+``robustness_report.py``.
 """
 
 from __future__ import annotations
 
-import csv
 import time
 from collections.abc import Sequence
 from pathlib import Path
@@ -34,23 +35,13 @@ from nodes.clutch.launch_reference import physics_references
 from nodes.clutch.metrics import EngagementFigures, Traces, figures
 from nodes.clutch.params import ClutchParams, load_params
 from nodes.clutch.regulation import RegulationTable
-from nodes.clutch.robustness_cases import (
-    LAUNCH_SPEED_MAX_RPM,
-    LOCK_GRADE_MAX_PERCENT,
-    LOCK_TIME_MAX_S,
-    OFF_GRID_PEDAL_LEVELS,
-    SHARE_MIN,
-    Case,
-    Verdicts,
-    all_cases,
-    judge,
-)
-from nodes.common.results import VALIDATION, Metric, check, report
+from nodes.clutch.robustness_cases import Case, Verdicts, all_cases, judge, random_cases
+from nodes.clutch.robustness_report import HOLDOUT_SEED, SUITE, campaign_metrics, holdout_metrics, write_table
+from nodes.common.results import Metric, report
 from nodes.plant.batch_varied import VariedBatchPlant, perturbed
 from nodes.plant.params import PlantParams
 from nodes.plant.params import load_params as load_plant_params
 
-SUITE = "robustness"
 N_RANDOM = 220
 SEED = 17
 WINDOW_S = 1.5
@@ -207,150 +198,9 @@ def evaluate(
         }
 
 
-def _worst(values: np.ndarray, mask: np.ndarray, largest: bool) -> int | None:
-    """Index of the worst case among ``mask`` (NaN counts as worst)."""
-    idx = np.flatnonzero(mask)
-    if idx.size == 0:
-        return None
-    v = values[idx]
-    v = np.where(np.isnan(v), np.inf if largest else -np.inf, v)
-    return int(idx[np.argmax(v) if largest else np.argmin(v)])
-
-
-def campaign_metrics(cases: Sequence[Case], r: dict[str, np.ndarray], verdicts: Verdicts) -> list[Metric]:
-    """Shares against the targets, the worst case of each target by name, per-level launch speeds."""
-    shares, ok = verdicts.shares(), verdicts.campaign_ok()
-    grade = np.array([c.grade_percent for c in cases])
-    metrics = [report(SUITE, "cases", len(cases), "-")]
-    for kind in ("grid", "rand", "corner"):
-        metrics.append(report(SUITE, f"cases_{kind}", sum(c.name.startswith(kind) for c in cases), "-"))
-    metrics += [
-        check(SUITE, "share_no_stall", shares["no_stall"], "-", ge=1.0),
-        check(SUITE, "share_oscillation_reduction_ge_0.5", shares["oscillation_reduction"], "-", ge=SHARE_MIN),
-        check(SUITE, "share_jerk_10hz_reduction_ge_0.3", shares["jerk_reduction"], "-", ge=SHARE_MIN),
-        report(
-            SUITE,
-            "share_jerk_raw_reduction_ge_0.3",
-            float(np.mean(np.nan_to_num(r["jerk_reduction_raw"], nan=-1) >= 0.3)),
-            "-",
-        ),
-        check(
-            SUITE, f"share_lock_up_le_3s_grade_le_{LOCK_GRADE_MAX_PERCENT:g}pct", shares["lock_up_time"], "-", ge=1.0
-        ),
-        check(SUITE, "share_launch_engine_speed_le_4000rpm", shares["launch_engine_speed"], "-", ge=1.0),
-        report(SUITE, "share_naive_stalled", float(np.mean(r["naive_stalled"])), "-"),
-    ]
-    # the closed-form climb bound: where the engine cannot hold the car on its grade at that pedal, no
-    # clutch law locks up; the shares among the rest say what is left to the controller (reports only:
-    # the targets above stay as the issue set them)
-    climbs = r["climb_surplus_n"] > 0.0
-    never = ~np.isfinite(r["engagement_time_s"])
-    metrics += [
-        report(SUITE, "cases_no_clutch_law_can_climb", int(np.count_nonzero(~climbs)), "-"),
-        report(SUITE, "cases_never_locked_12s", int(np.count_nonzero(never)), "-"),
-        check(SUITE, "cases_climb_bound_violated", int(np.count_nonzero(~climbs & ~never)), "-", le=0, kind=VALIDATION),
-    ]
-    for label, flags in (
-        ("oscillation_reduction_ge_0.5", verdicts.oscillation_ok),
-        ("jerk_10hz_reduction_ge_0.3", verdicts.jerk_ok),
-    ):
-        metrics.append(report(SUITE, f"share_{label}_of_climbable", float(np.mean(flags[climbs])), "-"))
-    lock_climbable = verdicts.lock_applies & climbs
-    metrics.append(
-        report(
-            SUITE,
-            f"share_lock_up_le_3s_grade_le_{LOCK_GRADE_MAX_PERCENT:g}pct_of_climbable",
-            float(np.mean(verdicts.lock_ok[lock_climbable])) if lock_climbable.any() else float("nan"),
-            "-",
-        )
-    )
-    # the idealised launch (no comfort limit): where even it locks up after 3 s the target is physics'
-    ideal, t_lock = r["idealised_lock_time_s"], np.nan_to_num(r["engagement_time_s"], nan=np.inf)
-    within = verdicts.lock_applies & (ideal <= LOCK_TIME_MAX_S)
-    excess = (t_lock - ideal)[np.isfinite(t_lock)]
-    metrics += [
-        report(
-            SUITE,
-            "cases_lock_target_beyond_idealised_launch",
-            int(np.count_nonzero(verdicts.lock_applies & ~within)),
-            "-",
-        ),
-        report(SUITE, "share_lock_up_le_3s_of_idealised_within", float(np.mean(verdicts.lock_ok[within])), "-"),
-        report(SUITE, "cases_locked_before_idealised_launch", int(np.count_nonzero(t_lock < ideal)), "-"),
-        report(SUITE, "lock_up_time_over_idealised_median", float(np.median(excess)), "s"),
-        report(SUITE, "lock_up_time_over_idealised_p95", float(np.percentile(excess, 95)), "s"),
-    ]
-    names = [c.name for c in cases]
-    everywhere = np.ones(len(cases), dtype=bool)
-    for label, key, mask, largest, unit in (
-        ("oscillation_reduction", "oscillation_reduction", everywhere, False, "-"),
-        ("jerk_10hz_reduction", "jerk_reduction", everywhere, False, "-"),
-        ("lock_up_time", "engagement_time_s", grade <= LOCK_GRADE_MAX_PERCENT, True, "s"),
-        ("launch_engine_speed", "launch_engine_speed_rpm", everywhere, True, "rpm"),
-        ("min_engine_speed", "min_engine_speed_rpm", everywhere, False, "rpm"),
-    ):
-        i = _worst(r[key], mask, largest)
-        if i is not None:
-            value = r[key][i]
-            metrics.append(
-                Metric(
-                    SUITE,
-                    f"worst_{label}[{names[i]}]",
-                    float(value) if np.isfinite(value) else float("nan"),
-                    unit,
-                    "report",
-                    bool(np.isfinite(value)),
-                )
-            )
-    levels = np.array([c.pedal_level for c in cases])
-    for level in OFF_GRID_PEDAL_LEVELS:
-        sel = np.isclose(levels, level)
-        if np.any(sel):
-            metrics.append(
-                check(
-                    SUITE,
-                    f"launch_engine_speed_max_pedal_{level * 100:03.0f}",
-                    float(np.nan_to_num(r["launch_engine_speed_rpm"][sel], nan=np.inf).max()),
-                    "rpm",
-                    le=LAUNCH_SPEED_MAX_RPM,
-                )
-            )
-            metrics.append(
-                report(
-                    SUITE,
-                    f"max_engine_speed_incl_after_lock_pedal_{level * 100:03.0f}",
-                    float(np.nanmax(r["max_engine_speed_rpm"][sel])),
-                    "rpm",
-                )
-            )
-    assert set(ok) == set(shares)
-    return metrics
-
-
-def write_table(out_dir: Path, cases: Sequence[Case], r: dict[str, np.ndarray], verdicts: Verdicts) -> Path:
-    path = out_dir / "robustness_cases.csv"
-    per_case = {k: v for k, v in r.items() if np.ndim(v) == 1 and len(v) == len(cases)}
-    flags = {
-        "ok_no_stall": verdicts.no_stall,
-        "ok_oscillation": verdicts.oscillation_ok,
-        "ok_jerk": verdicts.jerk_ok,
-        "lock_target_applies": verdicts.lock_applies,
-        "ok_lock": verdicts.lock_ok,
-        "ok_launch_speed": verdicts.launch_speed_ok,
-    }
-    with path.open("w", newline="", encoding="utf-8") as fh:
-        rows = [
-            {**c.as_row(), **{k: v[i] for k, v in per_case.items()}, **{k: bool(v[i]) for k, v in flags.items()}}
-            for i, c in enumerate(cases)
-        ]
-        writer = csv.DictWriter(fh, fieldnames=list(rows[0]))
-        writer.writeheader()
-        writer.writerows(rows)
-    return path
-
-
 def run(out_dir: Path | str, n_random: int = N_RANDOM, seed: int = SEED, show_progress: bool = True) -> list[Metric]:
-    """The suite: every case, the shares, worst cases, a CSV and the plot in ``out_dir``."""
+    """The suite: every case, the shares, worst cases, a CSV and the plot in ``out_dir``; then the
+    holdout's random cars (``robustness_report.py``)."""
     from nodes.clutch.robustness_plot import plot
 
     out_dir = Path(out_dir)
@@ -360,21 +210,25 @@ def run(out_dir: Path | str, n_random: int = N_RANDOM, seed: int = SEED, show_pr
     table = RegulationTable.from_yaml()  # ... and shipped regulation table: frozen, no per-case tuning
     nominal = load_plant_params()
     cases = all_cases(n_random, seed, nominal.vehicle.mass_kg)
-    r = evaluate(cases, params, table, nominal, show_progress)
-    grade = np.array([c.grade_percent for c in cases])
-    verdicts = judge(
-        grade,
-        r["stalled"],
-        r["oscillation_reduction"],
-        r["jerk_reduction"],
-        r["engagement_time_s"],
-        r["launch_engine_speed_rpm"],
-    )
-    write_table(out_dir, cases, r, verdicts)
+    r, verdicts = judged(cases, params, table, nominal, show_progress)
+    write_table(out_dir / "robustness_cases.csv", cases, r, verdicts)
     plot(out_dir / "robustness_targets.png", cases, r, verdicts)
     metrics = campaign_metrics(cases, r, verdicts)
+    holdout_cases = random_cases(n_random, HOLDOUT_SEED)
+    r_holdout, holdout = judged(holdout_cases, params, table, nominal, show_progress)
+    write_table(out_dir / "robustness_holdout_cases.csv", holdout_cases, r_holdout, holdout)
+    metrics += holdout_metrics(cases, verdicts, holdout_cases, holdout)
     metrics.append(report(SUITE, "campaign_wall_time", time.monotonic() - start, "s"))
     return metrics
+
+
+def judged(
+    cases: Sequence[Case], params: ClutchParams, table: RegulationTable, nominal: PlantParams, show_progress: bool
+) -> tuple[dict[str, np.ndarray], Verdicts]:
+    r = evaluate(cases, params, table, nominal, show_progress)
+    grade = np.array([c.grade_percent for c in cases])
+    targets = ("stalled", "oscillation_reduction", "jerk_reduction", "engagement_time_s", "launch_engine_speed_rpm")
+    return r, judge(grade, *(r[k] for k in targets))
 
 
 def main() -> None:

@@ -46,7 +46,7 @@ class Case:
     """One drive-away: the driver's pedal and the car the controller does not know."""
 
     name: str
-    kind: str  # "grid" (nominal car), "random", "corner"
+    kind: str  # "grid" (nominal car), "rand" (random), "corner"
     pedal_level: float
     pedal_rate_per_s: float
     mass_kg: float
