@@ -16,9 +16,10 @@ M the plant's torque law (``kernel.py``: the idle governor's authority below idl
 full-load scale) at the pedal p(τ) = min(level, rate·τ). The reference is the least t over hold speeds
 from the anti-stall speed (lower and the case counts as a stall) to the launch ceiling of 4,000 rpm.
 
-It is not a strict bound: a law that revs the engine and dumps its flywheel into the clutch can lock
-sooner, which is the shuffle excitation the oscillation and jerk targets forbid. ``robustness.py``
-reports how many cases beat it.
+It is optimistic beyond the missing comfort limits: it has the idle governor's full authority at once
+below idle (in the plant its integral takes ~1 s to wind up). It is not a strict bound: a law that revs
+the engine and dumps its flywheel into the clutch can lock sooner, which is the shuffle excitation the
+oscillation and jerk targets forbid. ``robustness_report.py`` reports how many cases beat it.
 """
 
 from __future__ import annotations

@@ -201,7 +201,7 @@ def evaluate(
 def run(out_dir: Path | str, n_random: int = N_RANDOM, seed: int = SEED, show_progress: bool = True) -> list[Metric]:
     """The suite: every case, the shares, worst cases, a CSV and the plot in ``out_dir``; then the
     holdout's random cars (``robustness_report.py``)."""
-    from nodes.clutch.robustness_plot import plot
+    from nodes.clutch.robustness_plot import plot, plot_lock_reference
 
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
@@ -213,6 +213,7 @@ def run(out_dir: Path | str, n_random: int = N_RANDOM, seed: int = SEED, show_pr
     r, verdicts = judged(cases, params, table, nominal, show_progress)
     write_table(out_dir / "robustness_cases.csv", cases, r, verdicts)
     plot(out_dir / "robustness_targets.png", cases, r, verdicts)
+    plot_lock_reference(out_dir / "robustness_lock_reference.png", cases, r, verdicts)
     metrics = campaign_metrics(cases, r, verdicts)
     holdout_cases = random_cases(n_random, HOLDOUT_SEED)
     r_holdout, holdout = judged(holdout_cases, params, table, nominal, show_progress)

@@ -72,3 +72,35 @@ def plot(path: Path, cases: Sequence[Case], r: dict[str, np.ndarray], v: Verdict
     fig.savefig(path, dpi=90)
     plt.close(fig)
     return path
+
+
+def plot_lock_reference(path: Path, cases: Sequence[Case], r: dict[str, np.ndarray], v: Verdicts) -> Path:
+    """Lock-up time of the law over the idealised launch's (``launch_reference.py``), per case: below the
+    diagonal would beat the reference; right of the 3 s line even the reference misses the target."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    ideal = np.asarray(r["idealised_lock_time_s"], dtype=float)
+    actual = np.asarray(r["engagement_time_s"], dtype=float)
+    grade = np.array([c.grade_percent for c in cases])
+    shown = np.isfinite(ideal) & np.isfinite(actual)
+    fig, ax = plt.subplots(figsize=(6.5, 5.5))
+    points = ax.scatter(ideal[shown], actual[shown], c=grade[shown], cmap="coolwarm", s=10, vmin=-8, vmax=12)
+    late = shown & v.lock_applies & ~v.lock_ok
+    ax.scatter(ideal[late], actual[late], facecolors="none", edgecolors="k", s=28, lw=0.6, label="lock target missed")
+    top = float(np.nanmax(actual[shown])) if shown.any() else 12.0
+    ax.plot([0, top], [0, top], "k-", lw=0.8, label="= idealised launch")
+    ax.axhline(LOCK_TIME_MAX_S, color="k", ls="--", lw=0.8)
+    ax.axvline(LOCK_TIME_MAX_S, color="k", ls=":", lw=0.8)
+    ax.set_xlabel("idealised launch lock-up time [s]")
+    ax.set_ylabel("lock-up time, shipped law [s]")
+    ax.set_title(f"{int(np.count_nonzero(shown))} cases that lock up; never locked not shown")
+    fig.colorbar(points, ax=ax, label="grade [%]")
+    ax.legend(fontsize=8, loc="upper left")
+    ax.grid(alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(path, dpi=90)
+    plt.close(fig)
+    return path

@@ -29,3 +29,23 @@ def test_the_seed_17_share_is_its_random_cars_and_the_holdout_its_own() -> None:
     assert (
         rows["share_no_stall_random_holdout"] == 1.0 and rows["share_jerk_10hz_reduction_ge_0.3_random_holdout"] == 1.0
     )
+
+
+def test_both_plots_are_written_with_never_locked_cases_among_them(tmp_path) -> None:
+    from nodes.clutch.robustness_plot import plot, plot_lock_reference
+
+    cases = all_cases(6, 17, 1531.0)
+    n = len(cases)
+    rng = np.random.default_rng(0)
+    lock = np.where(np.arange(n) % 7 == 0, np.nan, rng.uniform(1.0, 6.0, n))  # some never lock
+    r = {
+        "oscillation_reduction": rng.uniform(0, 1, n),
+        "jerk_reduction": rng.uniform(0, 1, n),
+        "engagement_time_s": lock,
+        "launch_engine_speed_rpm": rng.uniform(900, 2500, n),
+        "idealised_lock_time_s": np.nan_to_num(lock, nan=np.inf) - 1.0,
+    }
+    v = judge(np.array([c.grade_percent for c in cases]), np.zeros(n, bool), *(r[k] for k in list(r)[:4]))
+    for draw, name in ((plot, "targets.png"), (plot_lock_reference, "lock.png")):
+        path = draw(tmp_path / name, cases, r, v)
+        assert path.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n" and path.stat().st_size > 10_000
