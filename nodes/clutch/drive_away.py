@@ -64,7 +64,9 @@ Control, in terms of the engine equation J_M·dω_M/dt = M_nap - M_K (seed 001):
   (``lock_guard_max_pedal``). A lower target makes the slip law close the clutch on
   the engine; under the idle speed the engine's idle governor adds torque whatever the pedal. Without it a weak pedal held the engine at the table's ~900 rpm
   target with the little torque that pedal gives there: the nominal car took 4.4 s at 35 % pedal
-  and 1 /s, and on a steep grade a car never got moving (robustness suite).
+  and 1 /s, and on a steep grade a car never got moving (robustness suite). Any late launch, whatever
+  its pedal, also begins LOCK_UP at ``lock_guard_lock_slip_factor`` of the table's lock-up slip: at 95 %
+  pedal the table's 40-45 rad/s gave a lock-up phase of 0.7-1.3 s, the engine following the input shaft up.
 
 Over 400 lines: one control law. Its phases share the per-element state arrays and are advanced in
 one step(); split across files they would have to pass that state back and forth.
@@ -131,6 +133,7 @@ class DriveAwayLaw:
         self.pedal_rate_per_s = np.zeros(n)
         self.target_speed_rad_s = np.zeros(n)
         self.target_drop_rad_s = np.zeros(n)  # lock-up time guard: how far the speed target was lowered
+        self._late = np.zeros(n, dtype=bool)  # lock-up time guard: lock-up predicted later than the goal
         self.clutch_torque_estimate_nm = np.zeros(n)
         self.anti_stall_count = np.zeros(n, dtype=np.int64)
         self._input = SpeedFilter(
@@ -194,12 +197,15 @@ class DriveAwayLaw:
         accel = self._input.accel
         with np.errstate(divide="ignore", invalid="ignore"):
             remaining_s = np.where(accel > 0.0, np.maximum(slip, 0.0) / accel, np.inf)
-        late = (
+        self._late = (
             (self.phase == ClutchPhase.SLIP_CONTROL)
-            & (target_rad_s <= c.lock_guard_max_target_rad_s)
-            & (m.accelerator_pedal < c.lock_guard_max_pedal)
             & (elapsed_s >= c.lock_guard_start_s)
             & (elapsed_s + remaining_s > c.lock_guard_goal_s)
+        )
+        late = (
+            self._late
+            & (target_rad_s <= c.lock_guard_max_target_rad_s)
+            & (m.accelerator_pedal < c.lock_guard_max_pedal)
         )
         self.target_drop_rad_s += np.where(late, c.lock_guard_rate_rad_s2 * c.control_period_s, 0.0)
         return np.maximum(target_rad_s - self.target_drop_rad_s, np.minimum(target_rad_s, c.lock_guard_floor_rad_s))
@@ -333,11 +339,10 @@ class DriveAwayLaw:
         )
         rise = np.maximum(torque_ref, c.min_torque_ref_nm) / reg["torque_rise_time_s"] * dt
         slip_ctl = (phase == P.SLIP_CONTROL) & ~self._just_reached
-        lock_begin = (
-            slip_ctl
-            & (slip_f <= reg["lock_slip_rad_s"])
-            & (self._input.filtered_speed() >= c.lock_min_input_speed_rad_s)
-        )
+        # a late launch (lock-up time guard) hands over at a smaller slip: until then the input shaft
+        # closes the slip on the held engine faster than the lock-up law's decaying reference would
+        lock_slip = np.where(self._late, c.lock_guard_lock_slip_factor, 1.0) * reg["lock_slip_rad_s"]
+        lock_begin = slip_ctl & (slip_f <= lock_slip) & (self._input.filtered_speed() >= c.lock_min_input_speed_rad_s)
         phase[lock_begin] = P.LOCK_UP
         self.slip_ref_rad_s[lock_begin] = slip_f[lock_begin]
         # SLIP_CONTROL: reference from the engine speed at first touch towards the target (T_speed)

@@ -109,6 +109,9 @@ class ControlParams:
     lock_guard_floor_rad_s: float = field(metadata=rng(30.0, 150.0))  # and never below this
     lock_guard_max_target_rad_s: float = field(metadata=rng(30.0, 480.0))  # only targets up to this are lowered
     lock_guard_max_pedal: float = field(metadata=rng(0.0, 1.0))  # and only under this pedal
+    lock_guard_lock_slip_factor: float = field(
+        metadata=rng(0.05, 1.0)
+    )  # late: lock-up begins at this x the table's slip
 
     def __post_init__(self) -> None:
         if self.anti_stall_recover_speed_rad_s <= self.anti_stall_speed_rad_s:

@@ -83,6 +83,8 @@ clutch:
                                             # 81 Nm at 1300) and a lower target would slow the launch
     lock_guard_max_pedal: 0.5               # the idle governor only adds torque where it asks for more than the
                                             # pedal: its believed authority (the plant's is an assumed 0.6)
+    lock_guard_lock_slip_factor: 0.5        # any late launch: LOCK_UP begins at half the table's slip (at 95 %
+                                            # pedal the table's 40-45 rad/s made the lock-up phase 0.7-1.3 s)
   touch_point:
     torque_threshold_nm: 3.0    # M_K estimate (M_nap - J_M dw/dt) that counts as "touching"
     confirm_samples: 3          # consecutive samples above the threshold

@@ -49,8 +49,8 @@ def test_a_firm_pedal_held_near_idle_learns_the_engine_above_the_governors_autho
     """rand080 of the suite (1,856 kg on 4.5 %, 75 % at 0.5 /s, engine -10 %): the law holds the engine
     within 10 rad/s of idle all through the slip, so the speed rule alone never learns. A pedal above the
     idle governor's authority sets the torque itself (kernel.py: max(pedal, governor)), so it learns there;
-    with that rule off (governor_max_pedal 1.0) the scale stays at the map's 1.0 and the intervention
-    gives the engine less pedal than the driver's (less torque on the clutch)."""
+    with that rule off (governor_max_pedal 1.0) the scale stays near the map's 1.0 (0.98: only the end of
+    the lock-up runs clear of idle) and the intervention gives the engine less pedal than the driver's."""
     case = ("x", 0, 0.75, 0.5, 1856.0, 0.84, False, 0.80, 0.90, 4.5, -0.36)
     params = load_params()
     runs = {}
@@ -60,7 +60,7 @@ def test_a_firm_pedal_held_near_idle_learns_the_engine_above_the_governors_autho
         runs[authority] = (fig, law)
     (fig, law), (fig_off, law_off) = runs.values()
     assert abs(law.engine_scale[0] - 0.90) < 0.03, law.engine_scale
-    assert law_off.engine_scale[0] == 1.0, law_off.engine_scale
+    assert law_off.engine_scale[0] > 0.97, law_off.engine_scale
     assert fig.locked[0] and fig.engagement_time_s[0] < fig_off.engagement_time_s[0], (
         fig.engagement_time_s,
         fig_off.engagement_time_s,

@@ -34,3 +34,32 @@ def test_a_weak_pedal_launch_locks_up_sooner_with_the_guard_and_never_near_a_sta
     # the 4 % grade: 3.07 s against 4.18 s (3.24 against 5.03 s before SLIP_CONTROL waited for torque felt)
     assert guarded[1] < unguarded[1] - 0.8, (guarded, unguarded)
     assert (min_speed > stall_guard + 5.0).all(), min_speed * 30 / np.pi
+
+
+def test_a_late_firm_pedal_launch_hands_over_to_lock_up_at_a_smaller_slip() -> None:
+    """rand000 and rand066 of the suite (95 % pedal at 1 and 0.5 /s, 1,857 and 1,823 kg): late, and the
+    table's lock-up slip of 40-45 rad/s made their lock-up phase 0.9-1.3 s, the engine following the input
+    shaft up. Handing over at half that slip, rand000 locks up within 3 s and rand066 sooner; with the factor
+    1.0 (the table's slip) rand000 misses 3 s. The price: the drive-shaft oscillation after lock-up grows
+    from 14-15 to 22-28 Nm peak-to-peak, still a tenth of the naive law's ~300 Nm on these cars."""
+    from nodes.clutch.robustness_cases import random_cases
+
+    drawn = random_cases(67, 17)
+    cases = [drawn[0], drawn[66]]
+    assert cases[0].name.startswith("rand000_p95") and cases[1].name.startswith("rand066_p95")
+    figs = {}
+    for factor in (load_params().control.lock_guard_lock_slip_factor, 1.0):
+        params = load_params()
+        params = replace(params, control=replace(params.control, lock_guard_lock_slip_factor=factor))
+        _, figs[factor], _ = Campaign(cases, params, RegulationTable.from_yaml()).regulated()
+    on, off = figs.values()
+    assert on.engagement_time_s[0] <= LOCK_TIME_MAX_S < off.engagement_time_s[0], (
+        on.engagement_time_s,
+        off.engagement_time_s,
+    )
+    assert on.engagement_time_s[1] < off.engagement_time_s[1] - 0.1
+    assert np.all(on.oscillation_p2p_nm < 30.0), on.oscillation_p2p_nm
+    assert np.all(on.peak_jerk_10hz_m_s3 <= 1.1 * off.peak_jerk_10hz_m_s3), (
+        on.peak_jerk_10hz_m_s3,
+        off.peak_jerk_10hz_m_s3,
+    )
