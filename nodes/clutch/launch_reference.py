@@ -14,7 +14,7 @@ t(ω_h) is the first t with
 
 M the plant's torque law (``kernel.py``: the idle governor's authority below idle, the case's
 full-load scale) at the pedal p(τ) = min(level, rate·τ). The reference is the least t over hold speeds
-from the anti-stall speed (lower and the case counts as a stall) to the launch ceiling of 4,000 rpm.
+from the anti-stall speed (lower and the case counts as a stall) to the launch target's 4,000 rpm.
 
 It is optimistic beyond the missing comfort limits: it has the idle governor's full authority at once
 below idle (in the plant its integral takes ~1 s to wind up). It is not a strict bound: a law that revs
@@ -73,7 +73,7 @@ def physics_references(
     plant_params: Sequence[PlantParams], cases: Sequence[Case], min_speed_rad_s: float
 ) -> dict[str, np.ndarray]:
     """Per case the closed-form climb surplus (``climb_bound.py``: <= 0, no clutch law pulls it away) and
-    the idealised launch's lock-up time, for the campaign's table."""
+    the idealised launch's lock-up time: columns of the campaign's results."""
     engine_map = EngineMap.from_yaml(plant_params[0].engine.map_file)
     pairs = list(zip(plant_params, cases))
     return {
