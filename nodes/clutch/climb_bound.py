@@ -25,15 +25,22 @@ RPM_TO_RAD_S = np.pi / 30.0
 SPEED_GRID_POINTS = 400
 
 
+def steady_torque_nm(
+    params: PlantParams, emap: EngineMap, speed_rad_s: np.ndarray, pedal: np.ndarray | float
+) -> np.ndarray:
+    """M(ω, p) above, broadcast over speeds and pedals: the plant's steady torque at that pedal."""
+    e = params.engine
+    t_mot = emap.motoring_torque_nm_at(speed_rad_s)
+    t_full = e.full_load_scale * emap.full_load_torque_nm_at(speed_rad_s)
+    p_eff = np.where(speed_rad_s < e.idle_speed_rpm * RPM_TO_RAD_S, np.maximum(pedal, e.idle_max_pedal), pedal)
+    return np.asarray(t_mot + p_eff * np.maximum(t_full - t_mot, 0.0))
+
+
 def max_drive_force_n(params: PlantParams, pedal: float, engine_map: EngineMap | None = None) -> float:
     """F_max in 1st gear at ``pedal`` (0..1): the largest steady engine torque at the wheels / R_d."""
-    e = params.engine
-    emap = engine_map or EngineMap.from_yaml(e.map_file)
+    emap = engine_map or EngineMap.from_yaml(params.engine.map_file)
     w = np.linspace(emap.speed_rpm[0], emap.speed_rpm[-1], SPEED_GRID_POINTS) * RPM_TO_RAD_S
-    t_mot = emap.motoring_torque_nm_at(w)
-    t_full = e.full_load_scale * emap.full_load_torque_nm_at(w)
-    p_eff = np.where(w < e.idle_speed_rpm * RPM_TO_RAD_S, max(pedal, e.idle_max_pedal), pedal)
-    torque = t_mot + p_eff * np.maximum(t_full - t_mot, 0.0)
+    torque = steady_torque_nm(params, emap, w, pedal)
     g = params.gearbox
     ratio = g.ratios[0] * g.final_drive
     return float(torque.max() * ratio * g.mesh_efficiency / params.wheels.dynamic_radius_m)

@@ -28,7 +28,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from nodes.clutch.climb_bound import RPM_TO_RAD_S, climb_surplus_n, resisting_force_n
+from nodes.clutch.climb_bound import RPM_TO_RAD_S, climb_surplus_n, resisting_force_n, steady_torque_nm
 from nodes.clutch.robustness_cases import LAUNCH_SPEED_MAX_RPM, Case
 from nodes.common.engine_map import EngineMap
 from nodes.plant.params import PlantParams
@@ -57,10 +57,7 @@ def idealised_lock_time_s(
     hold = np.linspace(min_speed_rad_s, LAUNCH_SPEED_MAX_RPM * RPM_TO_RAD_S, HOLD_SPEED_POINTS)
     t = np.arange(0.0, HORIZON_S, TIME_STEP_S)
     pedal = np.minimum(pedal_level, pedal_rate_per_s * t)[:, None]
-    t_mot = emap.motoring_torque_nm_at(hold)[None, :]
-    t_full = e.full_load_scale * emap.full_load_torque_nm_at(hold)[None, :]
-    p_eff = np.where(hold[None, :] < idle, np.maximum(pedal, e.idle_max_pedal), pedal)
-    surplus = t_mot + p_eff * np.maximum(t_full - t_mot, 0.0) - road_nm
+    surplus = steady_torque_nm(params, emap, hold[None, :], pedal) - road_nm
     impulse = np.cumsum(np.maximum(surplus, 0.0), axis=0) * TIME_STEP_S
     needed = car_inertia * hold + e.inertia_kg_m2 * (hold - idle)
     reached = impulse >= needed[None, :]

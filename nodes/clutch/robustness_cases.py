@@ -196,6 +196,10 @@ class Verdicts:
     lock_ok: NDArray[np.bool_]
     launch_speed_ok: NDArray[np.bool_]
 
+    def subset(self, mask: NDArray[np.bool_]) -> Verdicts:
+        """The verdicts of the cases where ``mask`` holds."""
+        return Verdicts(**{k: v[mask] for k, v in asdict(self).items()})
+
     def shares(self) -> dict[str, float]:
         lock_n = int(np.count_nonzero(self.lock_applies))
         return {

@@ -30,6 +30,14 @@ from nodes.common.results import VALIDATION, Metric, check, report
 
 SUITE = "robustness"
 HOLDOUT_SEED = 1017
+# Verdicts.shares() key -> row label
+HOLDOUT_LABELS = {
+    "no_stall": "no_stall",
+    "oscillation_reduction": "oscillation_reduction_ge_0.5",
+    "jerk_reduction": "jerk_10hz_reduction_ge_0.3",
+    "lock_up_time": "lock_up_le_3s",
+    "launch_engine_speed": "launch_speed_le_4000rpm",
+}
 
 
 def _worst(values: np.ndarray, mask: np.ndarray, largest: bool) -> int | None:
@@ -177,33 +185,13 @@ def holdout_metrics(
     cases: Sequence[Case], verdicts: Verdicts, holdout_cases: Sequence[Case], holdout: Verdicts
 ) -> list[Metric]:
     """Each target's share on the holdout's random cars beside the same share on this campaign's."""
-    rand = np.array([c.kind == "rand" for c in cases])
+    seen = verdicts.subset(np.array([c.kind == "rand" for c in cases])).shares()
+    unseen = holdout.shares()
     metrics = [
         report(SUITE, "holdout_cases", len(holdout_cases), "-"),
         report(SUITE, "holdout_seed", HOLDOUT_SEED, "-"),
     ]
-    for label, seen, unseen in zip(
-        (
-            "no_stall",
-            "oscillation_reduction_ge_0.5",
-            "jerk_10hz_reduction_ge_0.3",
-            "lock_up_le_3s",
-            "launch_speed_le_4000rpm",
-        ),
-        _per_target(verdicts, rand),
-        _per_target(holdout, np.ones(len(holdout_cases), dtype=bool)),
-    ):
-        metrics.append(report(SUITE, f"share_{label}_random_seed_17", seen, "-"))
-        metrics.append(report(SUITE, f"share_{label}_random_holdout", unseen, "-"))
+    for key, label in HOLDOUT_LABELS.items():
+        metrics.append(report(SUITE, f"share_{label}_random_seed_17", seen[key], "-"))
+        metrics.append(report(SUITE, f"share_{label}_random_holdout", unseen[key], "-"))
     return metrics
-
-
-def _per_target(v: Verdicts, mask: np.ndarray) -> list[float]:
-    lock = mask & v.lock_applies
-    return [
-        float(np.mean(v.no_stall[mask])),
-        float(np.mean(v.oscillation_ok[mask])),
-        float(np.mean(v.jerk_ok[mask])),
-        float(np.mean(v.lock_ok[lock])) if lock.any() else float("nan"),
-        float(np.mean(v.launch_speed_ok[mask])),
-    ]
