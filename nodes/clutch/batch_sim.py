@@ -19,6 +19,7 @@ from nodes.clutch.metrics import Traces
 from nodes.clutch.naive import ConstantRateEngagement
 from nodes.clutch.params import ClutchParams
 from nodes.clutch.regulation import RegulationLookup
+from nodes.common.engine_pedal import engine_pedal
 
 FloatArray = NDArray[np.float64]
 
@@ -59,18 +60,21 @@ class Scenario:
 
 
 class Controller(Protocol):
-    """Returns (release-travel setpoint [mm], accelerator-pedal limit [0..1]) per element."""
+    """Returns (release-travel setpoint [mm], accelerator-pedal limit, accelerator-pedal floor [0..1]) per
+    element; the engine sees ``engine_pedal`` of the driver's pedal under them."""
 
     def __call__(
         self, now_s: float, state: dict[str, FloatArray], pedal: FloatArray
-    ) -> tuple[FloatArray, FloatArray]: ...
+    ) -> tuple[FloatArray, FloatArray, FloatArray]: ...
 
 
 def regulated(params: ClutchParams, table: RegulationLookup, n: int) -> tuple[Controller, DriveAwayLaw]:
     """The drive-away law as a batch controller (also returns the law, for its start times)."""
     law = DriveAwayLaw(params, table, n)
 
-    def control(now_s: float, state: dict[str, FloatArray], pedal: FloatArray) -> tuple[FloatArray, FloatArray]:
+    def control(
+        now_s: float, state: dict[str, FloatArray], pedal: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
         m = DriveAwayMeasurements(
             pedal,
             state["engine_speed_rad_s"],
@@ -78,7 +82,7 @@ def regulated(params: ClutchParams, table: RegulationLookup, n: int) -> tuple[Co
             state["gearbox_input_speed_rad_s"],
             state["clutch_release_travel_mm"],
         )
-        return law.step(now_s, m), law.pedal_limit
+        return law.step(now_s, m), law.pedal_limit, law.pedal_floor
 
     return control, law
 
@@ -86,8 +90,10 @@ def regulated(params: ClutchParams, table: RegulationLookup, n: int) -> tuple[Co
 def constant_rate(params: ClutchParams, rate_mm_s: FloatArray) -> tuple[Controller, ConstantRateEngagement]:
     naive = ConstantRateEngagement(params, rate_mm_s)
 
-    def control(now_s: float, state: dict[str, FloatArray], pedal: FloatArray) -> tuple[FloatArray, FloatArray]:
-        return naive.step(now_s, pedal), np.ones_like(pedal)
+    def control(
+        now_s: float, state: dict[str, FloatArray], pedal: FloatArray
+    ) -> tuple[FloatArray, FloatArray, FloatArray]:
+        return naive.step(now_s, pedal), np.ones_like(pedal), np.zeros_like(pedal)
 
     return control, naive
 
@@ -111,7 +117,7 @@ def simulate(
     if controlled_pre_roll:
         state = plant.step(np.zeros(n), wait, sub)  # a first state for the controllers to read
         for k in range(1, max(1, int(round(scenario.pre_roll_s / period)))):
-            setpoint, _ = control(-scenario.pre_roll_s + k * period, state, np.zeros(n))
+            setpoint, _, _ = control(-scenario.pre_roll_s + k * period, state, np.zeros(n))
             state = plant.step(np.zeros(n), setpoint, sub)
     else:
         state = plant.step(np.zeros(n), wait, max(1, int(round(scenario.pre_roll_s / plant_dt_s))))
@@ -131,8 +137,8 @@ def simulate(
     for k in range(int(round(scenario.duration_s / period))):
         t = k * period
         pedal = scenario.pedal(t)
-        setpoint, pedal_limit = control(t, state, pedal)
-        state = plant.step(np.minimum(pedal, pedal_limit), setpoint, sub)
+        setpoint, pedal_limit, pedal_floor = control(t, state, pedal)
+        state = plant.step(engine_pedal(pedal, pedal_limit, pedal_floor), setpoint, sub)
         times.append(t + period)
         rows["engine_speed_rad_s"].append(state["engine_speed_rad_s"])
         rows["clutch_locked"].append(np.asarray(state["clutch_locked"], dtype=bool))

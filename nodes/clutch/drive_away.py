@@ -30,6 +30,13 @@ Control, in terms of the engine equation J_M·dω_M/dt = M_nap - M_K (seed 001):
   two periods leaves about a fifteenth of the oscillation a step leaves. It rose at 1 /s until the
   robustness suite showed the rest of a full pedal (0.87 to 0.95) handed back within 0.1 s of lock-up,
   downhill: most of the 50-80 Nm of oscillation after it.
+* Idle-governor hand-over (``control.lock_torque_floor``, a torque-increase request as a TCU's or the
+  ABS's engine drag-torque control makes): from lock-up the engine gets at least the pedal that gave
+  the torque it delivered at lock (believed map, at most the believed idle-governor authority), fading to
+  none along the same raised cosine. A weak pedal locks up just under idle, where the idle governor
+  gives most of the torque; a car that then drags the engine over idle (downhill, or a light car on the
+  flat) lost that torque within ~0.25 s, a step into the shuffle mode: 80-170 Nm of oscillation under
+  either law at 15-35 % pedal (robustness suite). The floor lets the torque go over two shuffle periods.
 * Kiss point learnt in the engagement (per element): the belief may be off by the facing wear the
   long-term estimator (``touch_point.py``) has not seen yet, or a clutch just fitted. While OPEN
   or approaching, the first travel at which the M_K estimate stays above the threshold for
@@ -90,6 +97,7 @@ from nodes.clutch.params import ClutchParams
 from nodes.clutch.phases import ClutchPhase
 from nodes.clutch.regulation import RegulationLookup
 from nodes.common.engine_map import EngineMap
+from nodes.common.engine_pedal import engine_pedal
 
 FloatArray = NDArray[np.float64]
 
@@ -148,13 +156,17 @@ class DriveAwayLaw:
         self.pedal_limit = np.ones(n)  # engine intervention: the engine sees min(pedal, this)
         self._release_from = np.ones(n)  # the limit when its hand-back to the driver began
         self._release_elapsed_s = np.zeros(n)  # time since then (0 while the intervention is active)
+        self.pedal_floor = np.zeros(n)  # idle-governor hand-over: the engine sees at least this
+        self._floor_from = np.zeros(n)  # the floor at lock-up
+        self._floor_elapsed_s = np.full(n, np.inf)  # time since lock-up (inf: none to hand over)
+        self._just_locked = np.zeros(n, dtype=bool)
         self._prev: DriveAwayMeasurements | None = None
         # kiss point of this engagement (module docstring): the belief until the engine feels the clutch
         self.touch_point_mm = np.full(n, self.actuator.touch_point_mm)
         self.touch_point_learnt = np.zeros(n, dtype=bool)
         self.friction_scale = np.ones(n)  # this engagement's felt / believed clutch torque (module docstring)
         self.engine_scale = np.ones(n)  # the engine's full load / the believed map's (module docstring)
-        self._applied_pedal = np.zeros(n)  # what the engine got last period: min(pedal, pedal_limit)
+        self._applied_pedal = np.zeros(n)  # what the engine got last period (``engine_pedal``)
         self._lagged_motoring_nm = np.zeros(n)  # the believed torque at that pedal through the torque lag,
         self._lagged_full_load_nm = np.zeros(n)  # as M_mot·(1 - p) and p·M_full (s factors out of the filter)
         self._felt_samples = np.zeros(n, dtype=int)
@@ -189,6 +201,7 @@ class DriveAwayLaw:
         travel = self._approach_touch_point(m)
         travel = self._modulate(m, reg, slip_f, travel)
         travel = self._lock_and_close(now_s, m, slip, travel)
+        self._hand_over_governor(m, pedal_on)
         wait_travel = self.touch_point_mm + c.approach_margin_mm
         travel = np.where(self.phase == P.CLOSED, 0.0, travel)
         travel = np.where(self.phase == P.OPEN, wait_travel, travel)
@@ -274,6 +287,7 @@ class DriveAwayLaw:
         self.torque_cmd_nm[start] = 0.0
         self.integral_nm[start] = 0.0
         self.locked[start] = False
+        self._floor_elapsed_s[start] = np.inf
         creep_ok = np.full(self.n, c.creep_enabled) & enabled
         lift = np.isin(phase, (P.TO_TOUCH_POINT, P.SLIP_CONTROL)) & ~pedal_on
         phase[lift & creep_ok] = P.CREEP
@@ -571,6 +585,28 @@ class DriveAwayLaw:
         self.pedal_limit = np.where(sagging, 1.0, np.where(active, wanted, released))
         self._applied_pedal = np.minimum(m.accelerator_pedal, self.pedal_limit)
 
+    def _hand_over_governor(self, m: DriveAwayMeasurements, pedal_on: NDArray[np.bool_]) -> None:
+        """The pedal floor after lock-up (module docstring): set at the lock, then a raised cosine to 0;
+        none once the driver lifts off or the clutch opens."""
+        c = self.params.control
+        if not c.lock_torque_floor or self.engine_map is None:
+            return
+        just_locked = self._just_locked
+        if just_locked.any():
+            w = m.engine_speed_rad_s
+            t_mot = self.engine_map.motoring_torque_nm_at(w)
+            span = np.maximum(self.engine_scale * self.engine_map.full_load_torque_nm_at(w) - t_mot, 1.0)
+            delivered = np.clip(
+                (m.engine_torque_nm - t_mot) / span, 0.0, self.params.engine_adaptation.governor_max_pedal
+            )
+            self._floor_from = np.where(just_locked, delivered, self._floor_from)
+            self._floor_elapsed_s = np.where(just_locked, 0.0, self._floor_elapsed_s)
+        progress = np.clip(self._floor_elapsed_s / c.intervention_release_time_s, 0.0, 1.0)
+        holding = pedal_on & np.isin(self.phase, (ClutchPhase.LOCK_UP, ClutchPhase.CLOSED)) & (progress < 1.0)
+        self.pedal_floor = np.where(holding, self._floor_from * 0.5 * (1.0 + np.cos(np.pi * progress)), 0.0)
+        self._floor_elapsed_s += c.control_period_s
+        self._applied_pedal = engine_pedal(m.accelerator_pedal, self.pedal_limit, self.pedal_floor)
+
     def _lock_and_close(
         self, now_s: float, m: DriveAwayMeasurements, slip: FloatArray, travel: FloatArray
     ) -> FloatArray:
@@ -579,6 +615,7 @@ class DriveAwayLaw:
         P = ClutchPhase
         just_locked = (self.phase == P.LOCK_UP) & ~self.locked & (np.abs(slip) < c.locked_slip_rad_s)
         self.locked |= just_locked
+        self._just_locked = just_locked
         self.lock_time_s[just_locked] = now_s
         self.engagement_time_s[just_locked] = now_s - self.start_time_s[just_locked]
         closing = (self.phase == P.LOCK_UP) & self.locked

@@ -76,7 +76,8 @@ class ClutchOutputs:
 
     release_travel_setpoint_mm: float
     engine_intervention: bool  # launch torque intervention active (drive-away until released)
-    accelerator_pedal_limit: float  # the engine sees min(driver pedal, this)
+    accelerator_pedal_limit: float  # the engine sees min(driver pedal, this) ...
+    accelerator_pedal_floor: float  # ... and at least this (idle-governor hand-over after lock-up)
     phase: str
     touch_point_estimate_mm: float
     target_engine_speed_rad_s: float
@@ -256,10 +257,12 @@ class ClutchController:
         target = float(self.drive_away.target_speed_rad_s[0]) if self._mode == "drive_away" else 0.0
         # the launch intervention lives only in a drive-away; anything else (open, shift) gives it up
         pedal_limit = float(self.drive_away.pedal_limit[0]) if self._mode == "drive_away" else 1.0
+        pedal_floor = float(self.drive_away.pedal_floor[0]) if self._mode == "drive_away" else 0.0
         return ClutchOutputs(
             release_travel_setpoint_mm=travel,
-            engine_intervention=pedal_limit < 1.0,
+            engine_intervention=pedal_limit < 1.0 or pedal_floor > 0.0,
             accelerator_pedal_limit=pedal_limit,
+            accelerator_pedal_floor=pedal_floor,
             phase=self.phase.name,
             touch_point_estimate_mm=float(self.touch_point.estimate_mm),
             target_engine_speed_rad_s=target,

@@ -14,6 +14,7 @@ from types import SimpleNamespace
 from typing import Any
 
 from nodes.clutch.engagement import ClutchController, ClutchInputs, ClutchOutputs
+from nodes.common.engine_pedal import engine_pedal
 from nodes.plant.state import PlantInputs, PlantState
 
 DRIVE_AWAY_STATUS: dict[str, Any] = {
@@ -63,10 +64,11 @@ def run(
         t = start_s + k * period
         driver = SimpleNamespace(accelerator_pedal=pedal(t))
         out = controller.step(t, ClutchInputs.from_sources(state, driver, SimpleNamespace(**shift(t))))
-        engine_pedal = min(pedal(t), out.accelerator_pedal_limit)  # the launch intervention, as the plant node does
         state = plant.step(
-            PlantInputs(
-                accelerator_pedal=engine_pedal,
+            PlantInputs(  # the engine interventions, as the plant node applies them
+                accelerator_pedal=float(
+                    engine_pedal(pedal(t), out.accelerator_pedal_limit, out.accelerator_pedal_floor)
+                ),
                 brake_pedal=brake(t),
                 release_travel_setpoint_mm=out.release_travel_setpoint_mm,
                 target_gear=gear,

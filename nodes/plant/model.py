@@ -8,6 +8,7 @@ from operator import itemgetter
 import numpy as np
 
 from nodes.common.engine_map import EngineMap
+from nodes.common.engine_pedal import engine_pedal
 from nodes.plant import layout as L
 from nodes.plant.kernel import step_kernel
 from nodes.plant.packing import initial_state, make_tables, pack_matrices, pack_params
@@ -94,9 +95,14 @@ _INPUT_SLOTS = (
 
 def inputs_values(inputs: PlantInputs) -> list[float]:
     """The inputs in kernel order (see _INPUT_SLOTS); ValueError if any is NaN/inf. The engine
-    sees the driver's pedal capped by the interventions' ``accelerator_pedal_limit``."""
+    sees the driver's pedal under the interventions' ``accelerator_pedal_limit`` and ``_floor``
+    (``engine_pedal``; the floor is already under the shift's cut)."""
     values = [
-        min(float(inputs.accelerator_pedal), float(inputs.accelerator_pedal_limit)),
+        engine_pedal(
+            float(inputs.accelerator_pedal),
+            float(inputs.accelerator_pedal_limit),
+            float(inputs.accelerator_pedal_floor),
+        ),
         float(inputs.brake_pedal),
         float(inputs.steering_wheel_angle_rad),
         float(inputs.road_grade_rad),

@@ -79,7 +79,8 @@ class PlantNode(Node):
         self.steps_per_publish = self.cfg.physics_rate_hz // self.cfg.publish_rate_hz
         self.period_ns = 1_000_000_000 // self.cfg.publish_rate_hz
         self.inputs = PlantInputs(target_gear=self.cfg.initial_gear)
-        self.pedal_limits = {"shift": 1.0, "clutch": 1.0}  # the engine sees min(driver pedal, these)
+        self.pedal_limits = {"shift": 1.0, "clutch": 1.0}  # the engine sees min(driver pedal, these) ...
+        self.clutch_pedal_floor = 0.0  # ... raised to this (the clutch's torque-increase request; engine_pedal)
         self.guard = InputGuard()
         self.logged_rejections: set[tuple[str, str]] = set()
         self.last_stamp_ns: dict[str, int] = {}
@@ -197,9 +198,12 @@ class PlantNode(Node):
         self._lockstep_offer("driver", msg)
 
     def _on_clutch(self, msg: ClutchCommand) -> None:
-        if self._accept("clutch", msg, ("release_travel_setpoint_mm", "accelerator_pedal_limit")):
+        if self._accept(
+            "clutch", msg, ("release_travel_setpoint_mm", "accelerator_pedal_limit", "accelerator_pedal_floor")
+        ):
             self.inputs = replace(self.inputs, release_travel_setpoint_mm=float(msg.release_travel_setpoint_mm))
             self.pedal_limits["clutch"] = float(msg.accelerator_pedal_limit) if msg.engine_intervention else 1.0
+            self.clutch_pedal_floor = float(msg.accelerator_pedal_floor) if msg.engine_intervention else 0.0
             self._note_receipt("clutch", msg)
         self._lockstep_offer("clutch", msg)
 
@@ -226,7 +230,14 @@ class PlantNode(Node):
             self.receipt_latency_ms[source].append((time.time_ns() - stamp_ns) / 1e6)
 
     def _apply_safe_inputs(self) -> PlantInputs:
-        return safe_inputs(self.inputs, self.pedal_limits, self.stale_inputs, self.cfg, self.model.state.gear_engaged)
+        return safe_inputs(
+            self.inputs,
+            self.pedal_limits,
+            self.stale_inputs,
+            self.cfg,
+            self.model.state.gear_engaged,
+            self.clutch_pedal_floor,
+        )
 
     # --- lockstep ----------------------------------------------------------------------------
     def _lockstep_ready(self) -> bool:

@@ -92,6 +92,7 @@ class InputGuard:
         "target_gear": (0, 5),
         "shift_force_n": (0.0, 2000.0),
         "accelerator_pedal_limit": (0.0, 1.0),
+        "accelerator_pedal_floor": (0.0, 1.0),
     }
 
     def __init__(self) -> None:
@@ -115,14 +116,18 @@ def safe_inputs(
     stale: Collection[str],
     cfg: PlantNodeConfig,
     gear_engaged: int,
+    clutch_pedal_floor: float = 0.0,
 ) -> PlantInputs:
     """The inputs the plant integrates: each stale stream replaced by its safe value (a silent driver
-    brakes, a silent clutch node opens, a silent shift controller holds the engaged gear), and the
+    brakes, a silent clutch node opens, a silent shift controller holds the engaged gear), the
     lowest engine-intervention pedal limit of the live peers (shift: torque cut, clutch: launch
-    control; none from a dead peer)."""
+    control; none from a dead peer) and the clutch's pedal floor under the shift's cut (``engine_pedal``)."""
     limit = min((v for k, v in pedal_limits.items() if k not in stale), default=1.0)
-    if limit != inputs.accelerator_pedal_limit:  # (1 kHz: replace only on change); the model caps the pedal,
-        inputs = replace(inputs, accelerator_pedal_limit=limit)  # so the driver's own pedal stays in the state
+    shift_cut = 1.0 if "shift" in stale else pedal_limits.get("shift", 1.0)
+    floor = 0.0 if "clutch" in stale else min(clutch_pedal_floor, shift_cut)
+    if (limit, floor) != (inputs.accelerator_pedal_limit, inputs.accelerator_pedal_floor):
+        # (1 kHz: replace only on change); the model applies them, so the driver's own pedal stays in the state
+        inputs = replace(inputs, accelerator_pedal_limit=limit, accelerator_pedal_floor=floor)
     if "driver" in stale:
         inputs = replace(inputs, accelerator_pedal=0.0, brake_pedal=cfg.stale_brake_pedal)
     if "clutch" in stale:

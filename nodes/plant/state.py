@@ -35,6 +35,7 @@ class PlantInputs:
     target_gear: int = 0  # 0 = neutral, 1..5
     shift_force_n: float = 0.0
     accelerator_pedal_limit: float = 1.0  # engine interventions (GearCommand, ClutchCommand): the lower one
+    accelerator_pedal_floor: float = 0.0  # ClutchCommand's floor, already under the shift's cut (engine_pedal)
 
 
 @dataclass

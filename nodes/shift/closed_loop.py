@@ -14,6 +14,7 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from nodes.common.engine_pedal import engine_pedal
 from nodes.plant.state import PlantInputs, PlantState
 from nodes.shift.state_machine import ShiftController, ShiftInputs, ShiftStatusOut
 
@@ -152,10 +153,13 @@ class ClosedLoop:
                 clutch_phase=str(clutch_out.phase),
                 release_travel_setpoint_mm=float(clutch_out.release_travel_setpoint_mm),
             )
-            pedal = min(
-                drv.accelerator_pedal,
-                shift_out.engine_request.accelerator_pedal_limit,
-                clutch_out.accelerator_pedal_limit,
+            pedal = float(
+                engine_pedal(
+                    drv.accelerator_pedal,
+                    clutch_out.accelerator_pedal_limit,
+                    clutch_out.accelerator_pedal_floor,
+                    shift_out.engine_request.accelerator_pedal_limit,
+                )
             )
             state = self.plant.step(
                 PlantInputs(

@@ -65,6 +65,10 @@ clutch:
     intervention_torque_margin_nm: 5.0      # above the torque the engine equation asks for
     intervention_release_time_s: 0.75       # after lock-up the limit returns to the driver's pedal along a raised
                                             # cosine this long: two periods of the 2.7 Hz shuffle mode (metrics.py)
+    lock_torque_floor: true                 # and the engine keeps at least the torque it gave at lock-up, as a floor
+                                            # fading along the same raised cosine: a car that drags the engine
+                                            # over idle after lock-up otherwise loses the idle governor's torque
+                                            # within ~0.25 s, a step into the shuffle mode (robustness suite)
     launch_speed_ceiling_rad_s: 366.5       # 3500 rpm: until lock-up the intervention holds the engine below it,
                                             # under the 3982 rpm maximum-power speed (ORNL map; an AMT launches a
                                             # diesel well below it). Found by the robustness suite: a weak clutch

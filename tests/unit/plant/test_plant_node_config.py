@@ -48,3 +48,23 @@ def test_safe_inputs_replace_each_stale_stream_and_ignore_a_dead_peers_pedal_lim
     assert (out.accelerator_pedal, out.brake_pedal) == (0.0, cfg.stale_brake_pedal)
     assert out.release_travel_setpoint_mm == cfg.stale_release_travel_mm
     assert out.accelerator_pedal == 0.0 and safe_inputs(live, {}, set(), cfg, 3) == live
+
+
+def test_safe_inputs_keep_the_clutch_floor_under_the_shift_cut_and_drop_a_dead_clutch_nodes() -> None:
+    from nodes.plant.node_config import safe_inputs
+    from nodes.plant.state import PlantInputs
+
+    cfg = PlantNodeConfig()
+    live = PlantInputs(accelerator_pedal=0.15, target_gear=1)
+    assert safe_inputs(live, {"shift": 1.0, "clutch": 1.0}, set(), cfg, 1, 0.6).accelerator_pedal_floor == 0.6
+    assert safe_inputs(live, {"shift": 0.0, "clutch": 1.0}, set(), cfg, 1, 0.6).accelerator_pedal_floor == 0.0
+    assert safe_inputs(live, {"shift": 0.0, "clutch": 1.0}, {"shift"}, cfg, 1, 0.6).accelerator_pedal_floor == 0.6
+    assert safe_inputs(live, {"shift": 1.0, "clutch": 1.0}, {"clutch"}, cfg, 1, 0.6).accelerator_pedal_floor == 0.0
+
+
+def test_the_model_gives_the_engine_the_pedal_under_the_interventions() -> None:
+    from nodes.plant.model import inputs_values
+    from nodes.plant.state import PlantInputs
+
+    assert inputs_values(PlantInputs(accelerator_pedal=0.8, accelerator_pedal_limit=0.3))[0] == 0.3
+    assert inputs_values(PlantInputs(accelerator_pedal=0.15, accelerator_pedal_floor=0.6))[0] == 0.6
