@@ -79,6 +79,12 @@ Control, in terms of the engine equation J_M·dω_M/dt = M_nap - M_K (seed 001):
   and 1 /s, and on a steep grade a car never got moving (robustness suite). Any late launch, whatever
   its pedal, also begins LOCK_UP at ``lock_guard_lock_slip_factor`` of the table's lock-up slip: at 95 %
   pedal the table's 40-45 rad/s gave a lock-up phase of 0.7-1.3 s, the engine following the input shaft up.
+  A firm pedal's launch predicted later than ``lock_guard_stuck_s`` (``lock_guard_boost``) (the car barely moves) moves its target
+  up towards ``lock_guard_boost_speed_rad_s``, where the turbo diesel's torque at that pedal is near its
+  best, if the clutch (learnt friction) carries that torque closed: at 55 % pedal on 11-12 % the table's
+  ~860 rpm target gives the engine 57 Nm (the governor's 0.6), at 1,600 rpm the pedal gives 103 Nm, and
+  three cars that can climb never locked up in 12 s. A hot clutch too weak for it (mu0 x0.6 at 95 %) locked
+  at the higher speed, slipped again as the pedal came back and raced the engine to 3,450 rpm.
 
 Over 400 lines: one control law. Its phases share the per-element state arrays and are advanced in
 one step(); split across files they would have to pass that state back and forth.
@@ -223,16 +229,30 @@ class DriveAwayLaw:
             & (elapsed_s >= c.lock_guard_start_s)
             & (elapsed_s + remaining_s > c.lock_guard_goal_s)
         )
-        late = (
-            self._late
-            & (target_rad_s <= c.lock_guard_max_target_rad_s)
-            & (m.accelerator_pedal < c.lock_guard_max_pedal)
+        weak = m.accelerator_pedal < c.lock_guard_max_pedal
+        stuck = (
+            (self.phase == ClutchPhase.SLIP_CONTROL)
+            & (elapsed_s >= c.lock_guard_start_s)
+            & (elapsed_s + remaining_s > c.lock_guard_stuck_s)
+            & ~weak
+            & self._clutch_carries_boost(m.accelerator_pedal)
         )
-        self.target_shift_rad_s += np.where(late, c.lock_guard_rate_rad_s2 * c.control_period_s, 0.0)
-        towards_hold = np.clip(
-            c.lock_guard_hold_speed_rad_s - target_rad_s, -self.target_shift_rad_s, self.target_shift_rad_s
-        )
-        return target_rad_s + towards_hold
+        moving = (self._late & (target_rad_s <= c.lock_guard_max_target_rad_s) & weak) | stuck
+        self.target_shift_rad_s += np.where(moving, c.lock_guard_rate_rad_s2 * c.control_period_s, 0.0)
+        # a weak pedal towards the hold speed from either side, a firm one only up to the boost speed
+        goal = np.where(weak, c.lock_guard_hold_speed_rad_s, c.lock_guard_boost_speed_rad_s)
+        lowest = np.where(weak, -self.target_shift_rad_s, 0.0)
+        return target_rad_s + np.clip(goal - target_rad_s, lowest, self.target_shift_rad_s)
+
+    def _clutch_carries_boost(self, pedal: FloatArray) -> NDArray[np.bool_]:
+        """Whether this clutch, closed, carries the engine's torque at ``pedal`` and the boost speed (believed
+        map, learnt friction): a weaker one would slip again after lock-up, the engine racing. No boost
+        without the believed map (``launch_torque_intervention`` off)."""
+        if not self.params.control.lock_guard_boost or self.engine_map is None:
+            return np.zeros(self.n, dtype=bool)
+        boost = np.full(self.n, self.params.control.lock_guard_boost_speed_rad_s)
+        closed_nm = self.friction_scale * self.actuator.capacity_nm(np.zeros(self.n))
+        return self._engine_torque_for_pedal(pedal, boost) <= closed_nm
 
     def _update_estimates(self, m: DriveAwayMeasurements) -> tuple[FloatArray, FloatArray]:
         """Pedal rate, filtered input speed/acceleration, M_K estimate; returns (raw, filtered) slip."""

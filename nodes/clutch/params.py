@@ -110,6 +110,9 @@ class ControlParams:
     lock_guard_hold_speed_rad_s: float = field(metadata=rng(30.0, 150.0))  # towards this speed, from either side
     lock_guard_max_target_rad_s: float = field(metadata=rng(30.0, 480.0))  # only targets up to this are moved
     lock_guard_max_pedal: float = field(metadata=rng(0.0, 1.0))  # and only under this pedal
+    lock_guard_boost: bool  # a firm pedal's launch that barely moves the car may raise its target
+    lock_guard_stuck_s: float = field(metadata=rng(0.5, 30.0))  # a firm pedal's launch predicted this late ...
+    lock_guard_boost_speed_rad_s: float = field(metadata=rng(80.0, 420.0))  # ... moves its target up to this
     lock_guard_lock_slip_factor: float = field(
         metadata=rng(0.05, 1.0)
     )  # late: lock-up begins at this x the table's slip

@@ -93,6 +93,15 @@ clutch:
                                             # 81 Nm at 1300) and a lower target would slow the launch
     lock_guard_max_pedal: 0.5               # the idle governor only adds torque where it asks for more than the
                                             # pedal: its believed authority (the plant's is an assumed 0.6)
+    lock_guard_boost: true
+    lock_guard_stuck_s: 6.0                 # a firm pedal (lock_guard_max_pedal or more) whose lock-up is predicted
+                                            # later than this (the car barely moves) moves its target up, at the same
+                                            # rate, towards the boost speed, if the clutch carries the pedal's torque
+                                            # there closed (learnt friction). 4.5 s gave the same shares
+    lock_guard_boost_speed_rad_s: 167.6     # 1600 rpm: full-load torque 201 Nm, 94 % of the 215 Nm peak (ORNL map);
+                                            # at 55 % pedal 103 Nm where the table's ~860 rpm target gives 57. Three cars
+                                            # on 11-12 % that could climb never locked up (robustness suite; 1800 rpm
+                                            # gave the same shares, 1400 rpm one oscillation and two jerk cases fewer)
     lock_guard_lock_slip_factor: 0.5        # any late launch: LOCK_UP begins at half the table's slip (at 95 %
                                             # pedal the table's 40-45 rad/s made the lock-up phase 0.7-1.3 s)
   touch_point:

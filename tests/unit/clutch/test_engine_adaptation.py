@@ -2,7 +2,8 @@
 -10 %, which the controller is never told) is learnt from its reported torque, and the launch
 intervention then gives it the pedal that yields the torque the slip law asks for. Checked against
 the perturbed plant's true full-load scale, and shown to matter by the same cars with the adaptation
-off (time constant 0): the heavy car on 12 % then locks up over 3 s later, if at all."""
+off (time constant 0; and the lock-up time guard's boost, which catches that car too): the heavy car on
+12 % then locks up over 3 s later, if at all."""
 
 from __future__ import annotations
 
@@ -24,8 +25,9 @@ CASES = (
 )
 
 
-def _run(time_constant_s: float | None = None):
+def _run(time_constant_s: float | None = None, boost: bool = True):
     params = load_params()
+    params = replace(params, control=replace(params.control, lock_guard_boost=boost))
     if time_constant_s is not None:
         params = replace(params, engine_adaptation=replace(params.engine_adaptation, time_constant_s=time_constant_s))
     cases = [make_case(*c) for c in CASES]
@@ -37,7 +39,7 @@ def test_the_learnt_engine_is_the_plants_and_the_heavy_car_climbs() -> None:
     fig, law, true_scale = _run()
     assert np.allclose(law.engine_scale, true_scale, atol=0.03), (law.engine_scale, true_scale)
     assert fig.locked.all() and not fig.stalled.any(), fig.engagement_time_s
-    off, law_off, _ = _run(time_constant_s=0.0)
+    off, law_off, _ = _run(time_constant_s=0.0, boost=False)  # the lock guard's boost rescues it too (4.6 s)
     assert np.all(law_off.engine_scale == 1.0)
     # without it the heavy car sags back (never locked in 12 s with a cold-started controller; 10.4 s
     # when the controller runs from the pre-roll on)
@@ -56,6 +58,8 @@ def test_a_firm_pedal_held_near_idle_learns_the_engine_above_the_governors_autho
     runs = {}
     for authority in (params.engine_adaptation.governor_max_pedal, 1.0):
         p = replace(params, engine_adaptation=replace(params.engine_adaptation, governor_max_pedal=authority))
+        if authority == 1.0:  # the lock guard's boost takes the engine clear of idle, where it learns anyway
+            p = replace(p, control=replace(p.control, lock_guard_boost=False))
         _, fig, law = Campaign([make_case(*case)], p, RegulationTable.from_yaml()).regulated_run()
         runs[authority] = (fig, law)
     (fig, law), (fig_off, law_off) = runs.values()

@@ -24,8 +24,9 @@ def _figures(stall_guard_rad_s: float | None = None, engine_adaptation: bool = T
     params = load_params()
     if stall_guard_rad_s is not None:
         params = replace(params, control=replace(params.control, stall_guard_speed_rad_s=stall_guard_rad_s))
-    if not engine_adaptation:
+    if not engine_adaptation:  # and the lock guard's boost off, which keeps this engine up as well
         params = replace(params, engine_adaptation=replace(params.engine_adaptation, time_constant_s=0.0))
+        params = replace(params, control=replace(params.control, lock_guard_boost=False))
     _, fig, _ = Campaign([STEEP], params, RegulationTable.from_yaml()).regulated()
     return fig, params
 
