@@ -79,12 +79,13 @@ Control, in terms of the engine equation J_M·dω_M/dt = M_nap - M_K (seed 001):
   and 1 /s, and on a steep grade a car never got moving (robustness suite). Any late launch, whatever
   its pedal, also begins LOCK_UP at ``lock_guard_lock_slip_factor`` of the table's lock-up slip: at 95 %
   pedal the table's 40-45 rad/s gave a lock-up phase of 0.7-1.3 s, the engine following the input shaft up.
-  A firm pedal's launch predicted later than ``lock_guard_stuck_s`` (``lock_guard_boost``) (the car barely moves) moves its target
-  up towards ``lock_guard_boost_speed_rad_s``, where the turbo diesel's torque at that pedal is near its
-  best, if the clutch (learnt friction) carries that torque closed: at 55 % pedal on 11-12 % the table's
-  ~860 rpm target gives the engine 57 Nm (the governor's 0.6), at 1,600 rpm the pedal gives 103 Nm, and
-  three cars that can climb never locked up in 12 s. A hot clutch too weak for it (mu0 x0.6 at 95 %) locked
-  at the higher speed, slipped again as the pedal came back and raced the engine to 3,450 rpm.
+  With ``lock_guard_boost``, a firm pedal's launch predicted later than ``lock_guard_stuck_s`` (the car
+  barely moves) moves its target up towards ``lock_guard_boost_speed_rad_s``, where the turbo diesel's
+  torque at that pedal is near its best, if the clutch (learnt friction) carries that torque closed: at
+  55 % pedal on 11-12 % the table's ~860 rpm target gives the engine 57 Nm (the governor's 0.6), at
+  1,600 rpm the pedal gives 103 Nm, and three cars that can climb never locked up in 12 s. A hot clutch
+  too weak for it (mu0 x0.6 at 95 %) locked at the higher speed, slipped again as the pedal came back
+  and raced the engine to 3,450 rpm.
 
 Over 400 lines: one control law. Its phases share the per-element state arrays and are advanced in
 one step(); split across files they would have to pass that state back and forth.
