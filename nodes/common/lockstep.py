@@ -125,3 +125,15 @@ class PeerSync:
             self.last_processed_ns = stamp_ns
             released.append((stamp_ns, state, statuses, tuple(sorted(self.stale))))
         return released
+
+
+def pace_allows(period_ns: int, last_step_wall_s: float | None, wall_now_s: float, max_real_time_factor: float) -> bool:
+    """Whether the plant may integrate its next period now: each step takes at least period / factor of wall
+    time after the last (``last_step_wall_s``; None: the first), 0 = no limit. Per step, not since the start:
+    a graph that waited for a slow peer must not catch up in a burst. A peer that is not a lockstep
+    participant (the CAN bridge, paced by the wall clock) then sees the sim time no faster than its own: on
+    a fast machine the lockstep graph ran 2-3 times faster than real time and a 1 s bus-off (sim) was a
+    0.37 s silence on the bus, under a 500 ms receiver timeout."""
+    if max_real_time_factor <= 0.0 or last_step_wall_s is None:
+        return True
+    return wall_now_s - last_step_wall_s >= period_ns * 1e-9 / max_real_time_factor

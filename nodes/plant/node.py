@@ -31,7 +31,7 @@ from rclpy.node import Node
 from rosgraph_msgs.msg import Clock
 
 from nodes.common.convert import fill_msg, ns_to_stamp, stamp_to_ns
-from nodes.common.lockstep import LockstepGate
+from nodes.common.lockstep import LockstepGate, pace_allows
 from nodes.common.node_params import NodeParamError
 from nodes.common.realtime import LoopStats, PacedLoop, RealtimeRequest, apply_realtime, percentiles
 from nodes.plant.model import PlantModel
@@ -121,6 +121,9 @@ class PlantNode(Node):
             self._announce()
             # Re-announce the current step until answered (covers discovery) and time out dead peers.
             self.create_timer(0.1, self._lockstep_tick)
+            self.last_step_wall_s: float | None = None  # wall time of the last step (real-time factor limit)
+            if self.cfg.lockstep_max_real_time_factor > 0.0:
+                self.create_timer(self.period_ns * 1e-9 / 2.0, self._lockstep_paced_tick)
         else:
             for note in apply_realtime(
                 RealtimeRequest(
@@ -253,7 +256,7 @@ class PlantNode(Node):
         if self.cfg.clock_mode != "lockstep":
             return
         self.heard_from.add(source)
-        if self.gate.offer(source, stamp_to_ns(msg.header.stamp), True) and self._lockstep_ready():
+        if self.gate.offer(source, stamp_to_ns(msg.header.stamp), True) and self._lockstep_ready() and self._paced():
             self._lockstep_advance()
 
     def _readers_matched(self) -> bool:
@@ -267,7 +270,19 @@ class PlantNode(Node):
         else:
             self._publish_state(repeat=True)
 
+    def _paced(self) -> bool:
+        """The real-time factor limit allows the next step now (``lockstep_max_real_time_factor``)."""
+        return pace_allows(
+            self.period_ns, self.last_step_wall_s, time.monotonic(), self.cfg.lockstep_max_real_time_factor
+        )
+
+    def _lockstep_paced_tick(self) -> None:
+        """With a real-time factor limit: the steps that were answered before the wall clock allowed them."""
+        if self._lockstep_ready() and self._paced():
+            self._lockstep_advance()
+
     def _lockstep_advance(self) -> None:
+        self.last_step_wall_s = time.monotonic()
         if self.published_ns != self.gate.stamp_ns:
             self._publish_state()  # step 0 went out on the repeat topic only: the recorders get it now
         self.model.step(self._apply_safe_inputs(), n_steps=self.steps_per_publish)
@@ -304,9 +319,9 @@ class PlantNode(Node):
                 f"lockstep: no answer from {', '.join(newly_stale)} within {self.cfg.lockstep_timeout_s} s at "
                 f"t={self.gate.stamp_ns / 1e9:.3f} s; applying the safe input and no longer waiting for it"
             )
-        if self._lockstep_ready():
+        if self._lockstep_ready() and self._paced():
             self._lockstep_advance()
-        else:
+        elif not self._lockstep_ready():
             self._announce()  # re-announce: late joiners and lost first messages
 
     # --- realtime ----------------------------------------------------------------------------

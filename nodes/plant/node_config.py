@@ -49,6 +49,13 @@ class PlantNodeConfig:
     lockstep_startup_timeout_s: float = ranged(
         0.05, 3600.0, "s", default=60.0, description="lockstep: the first step waits this long for every node to start"
     )
+    lockstep_max_real_time_factor: float = ranged(
+        0.0,
+        1000.0,
+        default=0.0,
+        description="lockstep: at most this many sim seconds per wall second (0: as fast as the participants "
+        "answer; 1: never ahead of the wall clock, for peers that are not participants, such as the CAN bridge)",
+    )
     lockstep_min_subscribers: int = ranged(
         0, 1000, default=0, description="lockstep: step 0 also waits until this many plant/state readers matched"
     )

@@ -7,6 +7,10 @@ description: >
   come back.
 scenario: short
 duration_s: 8
+set:
+  # never faster than the wall clock: the bus-off is 1 s of sim time, and the receiver timeout counts wall
+  # time on the bus; on a fast machine the lockstep graph ran ~2.7 times faster and the silence was 0.37 s
+  plant.lockstep_max_real_time_factor: 1.0
 faults:
   - {kind: can_cycle, target: Motor_1, start_s: 1, stop_s: 3, params: {factor: 2}}
   - {kind: can_bus_off, target: bus, start_s: 4.5, stop_s: 5.5}
