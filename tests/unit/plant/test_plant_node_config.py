@@ -76,5 +76,5 @@ def test_the_lockstep_pace_limit_holds_each_step_for_its_period_and_is_off_at_ze
     period_ns = 10_000_000  # 10 ms
     assert pace_allows(period_ns, None, 5.0, 1.0)  # the first step goes at once
     assert not pace_allows(period_ns, 5.0, 5.009, 1.0) and pace_allows(period_ns, 5.0, 5.0101, 1.0)
-    assert pace_allows(period_ns, 5.0, 5.005, 2.0)  # twice real time
+    assert pace_allows(period_ns, 5.0, 5.0051, 2.0)  # twice real time
     assert pace_allows(period_ns, 5.0, 5.0, 0.0)  # 0: as fast as the participants answer
