@@ -7,6 +7,10 @@ description: >
   the tap's under load (see can_stream).
 scenario: short
 duration_s: 8
+set:
+  # never faster than the wall clock: Bremse_5 goes out every 20 ms of wall time, and on a fast machine
+  # the lockstep graph ran ~2.7 times real time, so the 1 s (sim) fault covered 18 frames, not ~50
+  plant.lockstep_max_real_time_factor: 1.0
 faults:
   - {kind: can_corrupt_checksum, target: Bremse_5, start_s: 2, stop_s: 3}
   - {kind: can_corrupt_counter, target: Bremse_1, start_s: 2, stop_s: 3, params: {value: 7}}
