@@ -581,17 +581,20 @@ class DriveAwayLaw:
             raise RuntimeError("DriveAwayLaw: no engine map (launch_torque_intervention is off)")
         return self.engine_map
 
+    def _pedal_for_torque(self, torque_nm: FloatArray, speed_rad_s: FloatArray) -> FloatArray:
+        """The pedal that gives ``torque_nm`` at ``speed_rad_s`` (believed map, learnt scale), unclipped:
+        the inverse of ``_engine_torque_for_pedal``."""
+        engine_map = self._believed_engine_map()
+        t_mot = engine_map.motoring_torque_nm_at(speed_rad_s)
+        span = np.maximum(self.engine_scale * engine_map.full_load_torque_nm_at(speed_rad_s) - t_mot, 1.0)
+        return (torque_nm - t_mot) / span
+
     def _intervene(self, m: DriveAwayMeasurements, engine_wanted_nm: FloatArray, active: NDArray[np.bool_]) -> None:
         """Pedal limit that gives the engine ``engine_wanted_nm`` (+ margin) where ``active``;
         elsewhere it is handed back to the driver's pedal (module docstring)."""
         c = self.params.control
-        w = m.engine_speed_rad_s
-        engine_map = self._believed_engine_map()
-        t_mot = engine_map.motoring_torque_nm_at(w)
-        span = np.maximum(self.engine_scale * engine_map.full_load_torque_nm_at(w) - t_mot, 1.0)
-        wanted = np.clip(
-            (np.nan_to_num(engine_wanted_nm, posinf=1e6) + c.intervention_torque_margin_nm - t_mot) / span, 0.0, 1.0
-        )
+        wanted_nm = np.nan_to_num(engine_wanted_nm, posinf=1e6) + c.intervention_torque_margin_nm
+        wanted = np.clip(self._pedal_for_torque(wanted_nm, m.engine_speed_rad_s), 0.0, 1.0)
         # hand-back: a raised cosine from the limit at the last active sample to the driver's pedal
         starting = ~active & (self._release_elapsed_s == 0.0)
         self._release_from = np.where(starting, self.pedal_limit, self._release_from)
@@ -602,7 +605,7 @@ class DriveAwayLaw:
         # the engine side of the stall guard: an engine pulled under it gets the driver's pedal at once
         # (a heavy car on 12 %: the lock-up law, following the decelerating input shaft, held the engine
         # at 0.57 of a full pedal down to the anti-stall speed)
-        sagging = w < c.stall_guard_speed_rad_s
+        sagging = m.engine_speed_rad_s < c.stall_guard_speed_rad_s
         self.pedal_limit = np.where(sagging, 1.0, np.where(active, wanted, released))
         self._applied_pedal = np.minimum(m.accelerator_pedal, self.pedal_limit)
 
@@ -614,11 +617,10 @@ class DriveAwayLaw:
             return
         just_locked = self._just_locked
         if just_locked.any():
-            w = m.engine_speed_rad_s
-            t_mot = self.engine_map.motoring_torque_nm_at(w)
-            span = np.maximum(self.engine_scale * self.engine_map.full_load_torque_nm_at(w) - t_mot, 1.0)
             delivered = np.clip(
-                (m.engine_torque_nm - t_mot) / span, 0.0, self.params.engine_adaptation.governor_max_pedal
+                self._pedal_for_torque(m.engine_torque_nm, m.engine_speed_rad_s),
+                0.0,
+                self.params.engine_adaptation.governor_max_pedal,
             )
             self._floor_from = np.where(just_locked, delivered, self._floor_from)
             self._floor_elapsed_s = np.where(just_locked, 0.0, self._floor_elapsed_s)
