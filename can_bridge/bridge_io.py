@@ -180,8 +180,10 @@ class PublishQueue:
         self.counters.published += n
         return n
 
-    def stop(self, timeout_s: float = 2.0) -> None:
+    def stop(self, timeout_s: float = 2.0) -> bool:
+        """Stop the thread; False when it is still running after ``timeout_s`` (inside a publish)."""
         self._stop.set()
         self._wake.set()
         if self._thread.is_alive():
             self._thread.join(timeout_s)
+        return not self._thread.is_alive()

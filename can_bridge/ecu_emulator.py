@@ -144,6 +144,11 @@ class EcuEmulator:
         self.tx_faults.set_time(state.time_s)
         self.broadcaster.update(self.tx_faults.delayed(self.mapper.map(seen)))
 
+    def read_group(self, address: int, group: int, state: PlantState) -> bytes:
+        """The KWP ``21 <group>`` answer of the unit at ``address`` for ``state`` as its sensors read
+        it: a tester's reading tied to one plant state, whichever state the bus thread has applied."""
+        return self.kwp[address].read_group(group, self.sensor_faults.apply(state))
+
     def add_tx_fault(self, fault: TxFault) -> None:
         """Fault injection on the transmit side (can_bridge/tx_faults.py): validated, then applied from
         the plant sim time ``fault.start_s`` on. The kernel's BCM cycles frames without us: refused there."""

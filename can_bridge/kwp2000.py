@@ -155,15 +155,17 @@ class KwpServer:
     def table(self) -> GroupTable:
         return self._table
 
-    def read_group(self, group: int) -> bytes:
-        """The answer to ``21 <group>`` now (no request counted): what a tester would read."""
-        return self._read_group(group)
+    def read_group(self, group: int, state: PlantState | None = None) -> bytes:
+        """The answer to ``21 <group>`` (no request counted): what a tester would read now, or
+        for ``state`` when given (a reading tied to one plant state, whatever the bus has seen)."""
+        return self._read_group(group, state)
 
-    def _read_group(self, group: int) -> bytes:
+    def _read_group(self, group: int, state: PlantState | None = None) -> bytes:
         fields_ = self._table.groups.get(group)
         if fields_ is None:
             return negative_response(SID_READ_DATA_BY_LOCAL_ID, NRC_REQUEST_OUT_OF_RANGE)
-        state = self._state_source()
+        if state is None:
+            state = self._state_source()
         answer = bytearray((SID_READ_DATA_BY_LOCAL_ID + POSITIVE_OFFSET, group))
         for field in fields_:
             value = field.read(state)

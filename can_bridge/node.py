@@ -46,7 +46,7 @@ from nodes.common.realtime import RealtimeRequest, apply_realtime
 from nodes.hiltest.diag_protocol import block_key, blocks_status_suffix
 from nodes.plant.state import PlantState
 from nodes.ros.params import declare_and_read
-from nodes.ros.qos import COMMAND_QOS
+from nodes.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS
 from nodes.ros.ros_main import NodeSpec, run_node
 
 
@@ -115,9 +115,10 @@ class CanBridgeNode(Node):
                 self.get_logger().info(note)
         self.measured_pub = self.create_publisher(MeasuredVehicleData, "can/measured", COMMAND_QOS)
         self.rx_pub = self.create_publisher(CanFrame, "can/rx", COMMAND_QOS)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
-        self.create_subscription(PlantStateMsg, "plant/state", self._on_state, COMMAND_QOS)
-        self.create_timer(1.0, self._publish_health, clock=Clock(clock_type=ClockType.STEADY_TIME))
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
+        steady = Clock(clock_type=ClockType.STEADY_TIME)  # these timers run before /clock does (lockstep)
+        self._subscribe_timer = self.create_timer(0.0, self._subscribe_when_spinning, clock=steady)
+        self.create_timer(1.0, self._publish_health, clock=steady)
         self._latest_state: PlantState | None = None
         self.publisher = PublishQueue(self._publish_frame, capacity=self.cfg.publish_queue_frames)
         self.io = BridgeIo(
@@ -141,6 +142,14 @@ class CanBridgeNode(Node):
                 else ", cyclic frames paced"
             )
         )
+
+    def _subscribe_when_spinning(self) -> None:
+        """plant/state is subscribed from the executor's first callback, not in the constructor: a
+        lockstep plant starts stepping once its readers are matched, and a reader that matched
+        before its process spun lost the first seconds of states (CI: no measuring block before
+        1.5-5.8 s of sim time). COMMAND_QOS's 50 deep queue keeps the broadcast at most 0.5 s behind."""
+        self.destroy_timer(self._subscribe_timer)
+        self.create_subscription(PlantStateMsg, "plant/state", self._on_state, COMMAND_QOS)
 
     def _on_inject(self, request: InjectFault.Request, response: InjectFault.Response) -> InjectFault.Response:
         """A CAN fault by hand (python -m nodes.ros.inject_fault can_stop Motor_1 --stop-s 12)."""
@@ -170,21 +179,24 @@ class CanBridgeNode(Node):
     def _on_state(self, msg: PlantStateMsg) -> None:
         # handed to the I/O thread; the state's time is its stamp (sim time in lockstep): the ECUs'
         # fault debounce runs on it (PlantState.msg has no time_s field)
-        self._latest_state = dataclass_from_msg(PlantState, msg, time_s=stamp_to_ns(msg.header.stamp) * 1e-9)
-        self._publish_fault_memory_if_changed()
-        if self._blocks and self._latest_state.time_s >= self._blocks_due_s:
-            self._blocks_due_s = self._latest_state.time_s + self.cfg.measuring_blocks_period_s
-            self._publish_measuring_blocks()
+        state = dataclass_from_msg(PlantState, msg, time_s=stamp_to_ns(msg.header.stamp) * 1e-9)
+        self._latest_state = state
+        self._publish_fault_memory_if_changed(msg.header.stamp)
+        if self._blocks and state.time_s >= self._blocks_due_s:
+            self._blocks_due_s = state.time_s + self.cfg.measuring_blocks_period_s
+            self._publish_measuring_blocks(state, msg.header.stamp)
 
-    def _publish_measuring_blocks(self) -> None:
+    def _publish_measuring_blocks(self, state: PlantState, stamp: Any) -> None:
         """The configured groups as a tester reads them (KWP 21 answer, decoded with its quantisation),
-        one status per control unit, ``001.1`` -> value; the ECUs' view of the latest plant state."""
+        one status per control unit, ``001.1`` -> value: the ECUs' view of ``state``, stamped with its
+        time. Read here, not from the bus thread's latest state: a CI run read 0 rpm at 0.53 s (the
+        bus thread had not applied a state yet)."""
         array = DiagnosticArray()
-        array.header.stamp = self.get_clock().now().to_msg()
+        array.header.stamp = stamp
         for address in sorted({a for a, _ in self._blocks}):
             values = []
             for _, group in (b for b in self._blocks if b[0] == address):
-                _, entries = parse_group_answer(self.emulator.kwp[address].read_group(group))
+                _, entries = parse_group_answer(self.emulator.read_group(address, group, state))
                 for field, entry in enumerate(entries, start=1):
                     value = measuring_blocks.decode(*entry)
                     values.append(KeyValue(key=block_key(group, field), value=f"{value:.6g}"))
@@ -202,7 +214,7 @@ class CanBridgeNode(Node):
             for f in m.entries()
         )
 
-    def _publish_fault_memory_if_changed(self) -> None:
+    def _publish_fault_memory_if_changed(self, stamp: Any) -> None:
         """One status per ECU, ``DTC <VAG code>`` -> active / intermittent, published when a DTC is
         stored, changes or is cleared: at plant-state pace, so a check sees it at the sim time it
         happened (the 1 s health timer alone would lag by up to a wall second)."""
@@ -211,7 +223,7 @@ class CanBridgeNode(Node):
             return
         self._fault_signature = signature
         array = DiagnosticArray()
-        array.header.stamp = self.get_clock().now().to_msg()
+        array.header.stamp = stamp  # the plant state at which the change was seen
         for address, memory in sorted(self.emulator.fault_memories.items()):
             entries = memory.entries()
             status = DiagnosticStatus(
@@ -293,8 +305,11 @@ class CanBridgeNode(Node):
         if hasattr(self, "_thread"):
             self._stop.set()
             self._thread.join(timeout=2.0)
+            if self._thread.is_alive():  # it holds the emulator and the bus: say so, it outlives the node
+                print("can_bridge: the bus thread did not stop within 2 s", file=sys.stderr, flush=True)
         if hasattr(self, "publisher"):
-            self.publisher.stop()
+            if not self.publisher.stop():
+                print("can_bridge: the publishing thread did not stop within 2 s", file=sys.stderr, flush=True)
         if hasattr(self, "io"):  # one line a bench or a user can read after the run
             c = self.emulator.broadcaster.counters
             # printed, not logged: after a signal rcl's /rosout publisher is gone with the context

@@ -16,7 +16,6 @@ import can
 from diagnostic_msgs.msg import DiagnosticArray
 from octavia_hil_interfaces.msg import PlantState as PlantStateMsg
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from can_bridge.bus_factory import BusChoice, open_bus
 from can_bridge.errors import CanBridgeError
@@ -26,9 +25,8 @@ from nodes.hiltest import topics
 from nodes.hiltest.recording import CAN_FRAMES_CSV, DIAGNOSTICS_CSV
 from nodes.monitor.node import TopicCsv
 from nodes.ros.params import declare_and_read
+from nodes.ros.qos import DIAGNOSTICS_QOS, RECORD_QOS
 from nodes.ros.ros_main import NodeSpec, run_node
-
-QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 
 
 @dataclass(frozen=True)
@@ -58,13 +56,15 @@ class TapNode(Node):
         self.lock = threading.Lock()
         self.diag_file = (data / DIAGNOSTICS_CSV).open("w", newline="", encoding="utf-8")
         self.diag = csv.writer(self.diag_file)
-        self.diag.writerow(["sim_s", "wall_s", "name", "level", "message", "key", "value"])
-        self.create_subscription(PlantStateMsg, topics.resolved(topics.PLANT_STATE), self._on_state, QOS)
-        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._on_diag, QOS)
+        self.diag.writerow(["sim_s", "wall_s", "stamp_s", "name", "level", "message", "key", "value"])
+        self.create_subscription(PlantStateMsg, topics.resolved(topics.PLANT_STATE), self._on_state, RECORD_QOS)
+        self.create_subscription(DiagnosticArray, topics.DIAGNOSTICS, self._on_diag, DIAGNOSTICS_QOS)
         self.true_csv = None
         if self.cfg.record_true_state:
             self.true_csv = TopicCsv(data / f"{topics.csv_stem(topics.PLANT_STATE_TRUE)}.csv", PlantStateMsg)
-            self.create_subscription(PlantStateMsg, topics.resolved(topics.PLANT_STATE_TRUE), self.true_csv.write, QOS)
+            self.create_subscription(
+                PlantStateMsg, topics.resolved(topics.PLANT_STATE_TRUE), self.true_csv.write, RECORD_QOS
+            )
         self.bus = None
         self.frames = 0
         self.stop = threading.Event()
@@ -89,12 +89,24 @@ class TapNode(Node):
             self.first_state_wall_s = time.time()
 
     def _on_diag(self, msg: DiagnosticArray) -> None:
+        """sim_s: the plant time when the tap got it; stamp_s: the array's own stamp, the plant time
+        the CAN bridge's readings belong to (its fault memory and measuring blocks), on the same base."""
         wall = time.time()
+        stamp_s = stamp_to_ns(msg.header.stamp) / 1e9
         for status in msg.status:
             level = status.level[0] if isinstance(status.level, (bytes, bytearray)) else int(status.level)
             for kv in status.values:
                 self.diag.writerow(
-                    [f"{self.sim_s:.6f}", f"{wall:.6f}", status.name, level, status.message, kv.key, kv.value]
+                    [
+                        f"{self.sim_s:.6f}",
+                        f"{wall:.6f}",
+                        f"{stamp_s:.6f}",
+                        status.name,
+                        level,
+                        status.message,
+                        kv.key,
+                        kv.value,
+                    ]
                 )
 
     def _can_loop(self) -> None:

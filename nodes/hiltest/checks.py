@@ -436,14 +436,14 @@ def check_measuring_block(rec: Recording, spec: CheckSpec, name: str) -> CheckRe
     rows = [
         r
         for r in rows
-        if (spec.t0_s is None or float(r["sim_s"]) >= spec.t0_s)
-        and (spec.t1_s is None or float(r["sim_s"]) <= spec.t1_s)
+        if (spec.t0_s is None or float(r["stamp_s"]) >= spec.t0_s)
+        and (spec.t1_s is None or float(r["stamp_s"]) <= spec.t1_s)
     ]
     if not rows:
         return _result(
             spec, name, ERROR, math.nan, f"{p['op']} {p['limit']:g}", detail=f"block {key} never read in the window"
         )
-    t = np.array([float(r["sim_s"]) for r in rows])
+    t = np.array([float(r["stamp_s"]) for r in rows])
     v = np.array([float(r["value"]) for r in rows])
     bad = ~OPS[p["op"]](v, p["limit"])
     if bad.any():
@@ -465,7 +465,7 @@ def check_dtc(rec: Recording, spec: CheckSpec, name: str) -> CheckResult:
     p = spec.parts
     rows = _diag_rows(rec, dp.FAULT_MEMORY_SUFFIX)
     stored = sorted(
-        float(r["sim_s"])
+        float(r["stamp_s"])
         for r in rows
         if r["key"] == dp.dtc_key(p["code"]) and r["value"].strip().lower() in dp.DTC_PRESENT_STATES
     )

@@ -10,7 +10,10 @@ definition:
   measuring blocks``, the control unit's address in hex before it), one ``KeyValue`` per field
   read: key ``<group, 3 digits>.<field 1-4>`` (``001.1``), value the field's number as text.
 
-The tap (nodes/hiltest/tap_node.py) records every /diagnostics KeyValue with its sim time.
+The array's header stamp is the plant time the readings belong to (the plant state they were read
+from), on the plant states' base: sim time in lockstep. The tap (nodes/hil_tap/node.py) records every
+/diagnostics KeyValue with that stamp (``stamp_s``, what the checks judge) and the plant time at
+which it arrived (``sim_s``, later when the bridge or the tap lags).
 """
 
 from __future__ import annotations

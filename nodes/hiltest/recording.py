@@ -19,7 +19,7 @@ from nodes.hiltest.errors import RecordingError
 from nodes.hiltest.topics import csv_stem
 
 CAN_FRAMES_CSV = "can_frames.csv"  # sim_s, wall_s, id, extended, dlc, data (hex)
-DIAGNOSTICS_CSV = "diagnostics.csv"  # sim_s, wall_s, name, level, message, key, value
+DIAGNOSTICS_CSV = "diagnostics.csv"  # sim_s, wall_s, stamp_s, name, level, message, key, value
 RUN_RECORD = "hiltest_run.json"
 
 
@@ -182,9 +182,13 @@ class Recording:
         if not path.is_file():
             raise RecordingError(f"no diagnostics recording {path}")
         with path.open(newline="", encoding="utf-8") as handle:
-            rows = list(csv.DictReader(handle))
+            reader = csv.DictReader(handle)
+            rows = list(reader)
+        if "stamp_s" not in (reader.fieldnames or []):
+            raise RecordingError(f"{path}: no stamp_s column (recorded by a tap older than the diagnostics' stamps)")
         for row in rows:
             row["sim_s"] = str(float(row["sim_s"]) - self.t0_s)
+            row["stamp_s"] = str(float(row["stamp_s"]) - self.t0_s)
         return rows
 
     @cached_property

@@ -30,7 +30,6 @@ from octavia_hil_interfaces.msg import (
 from octavia_hil_interfaces.msg import PlantState as PlantStateMsg
 from rclpy.clock import Clock, ClockType
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from rclpy.serialization import serialize_message
 
 from nodes.common.convert import stamp_to_ns
@@ -40,9 +39,9 @@ from nodes.common.typed_config import described, ranged
 from nodes.monitor.run_end import RunEnd
 from nodes.monitor.summary import RunSummary
 from nodes.ros.params import declare_and_read
+from nodes.ros.qos import RECORD_QOS
 from nodes.ros.ros_main import NodeFinished, NodeSpec, run_node
 
-RECORD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 TOPICS: dict[str, type] = {
     "plant/state": PlantStateMsg,
     "driver/input": DriverInput,

@@ -47,7 +47,7 @@ from nodes.plant.node_config import (
 from nodes.plant.params import ParameterError, load_params
 from nodes.plant.state import PlantInputs
 from nodes.ros.params import declare_and_read
-from nodes.ros.qos import COMMAND_QOS
+from nodes.ros.qos import COMMAND_QOS, DIAGNOSTICS_QOS
 from nodes.ros.ros_main import NodeSpec, run_node
 
 
@@ -103,7 +103,7 @@ class PlantNode(Node):
 
         self.input_topics = {k: self.resolve_topic_name(v) for k, v in PARTICIPANT_TOPICS.items()}  # for the logs
         self.state_pub = self.create_publisher(PlantStateMsg, "plant/state", COMMAND_QOS)
-        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.diag_pub = self.create_publisher(DiagnosticArray, "/diagnostics", DIAGNOSTICS_QOS)
         self.create_subscription(DriverInput, "driver/input", self._on_driver, COMMAND_QOS)
         self.create_subscription(ClutchCommand, "clutch/command", self._on_clutch, COMMAND_QOS)
         self.create_subscription(GearCommand, "shift/gear_command", self._on_gear, COMMAND_QOS)

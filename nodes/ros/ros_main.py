@@ -13,6 +13,7 @@ interpreter's exit, after rclpy.shutdown, was the exit -11 seen after a bad para
 
 from __future__ import annotations
 
+import faulthandler
 import gc
 import os
 import sys
@@ -84,6 +85,9 @@ def run_nodes(specs: Sequence[NodeSpec], args: list[str] | None = None) -> None:
     config_errors = tuple({e for spec in specs for e in spec.config_errors})
     building = ""
     executor = None
+    # a crash in native code (rcl, DDS, a bus driver) prints every thread's Python stack to the
+    # node's log instead of only an exit -11
+    faulthandler.enable()
     running()  # from here a SIGINT/SIGTERM raises NodeInterrupted: cleaned up below
     try:
         init(args)

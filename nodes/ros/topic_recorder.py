@@ -26,8 +26,8 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 from nodes.common.mcap_recorder import McapRecorder
 from nodes.common.ros2msg_schema import SchemaError
-from nodes.monitor.node import RECORD_QOS
 from nodes.ros import ros_main
+from nodes.ros.qos import RECORD_QOS
 from nodes.ros.topic_echo import import_type
 
 ROOT = Path(__file__).resolve().parents[2]

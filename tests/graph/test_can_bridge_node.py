@@ -165,7 +165,9 @@ def test_ctrl_c_to_the_process_group_of_a_running_graph_ends_every_node_with_0_a
         if proc.poll() is None:
             os.kill(proc.pid, signal.SIGINT)
     codes = {name: proc.wait(timeout=90) for name, proc in {"can_bus": leader, **children}.items()}
-    assert codes == {name: 0 for name in codes}, codes
+    assert codes == {name: 0 for name in codes}, "\n".join(
+        [str(codes)] + [f"--- {name}:\n{procs.log(name)[-4000:]}" for name, code in codes.items() if code != 0]
+    )
     for name in codes:
         assert "Traceback" not in procs.log(name), f"{name}:\n{procs.log(name)[-3000:]}"
     remote_log = run_dir / "logs" / "can_remote.log"

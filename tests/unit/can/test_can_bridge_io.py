@@ -176,8 +176,26 @@ def test_publish_queue_drops_and_counts_when_ros_cannot_keep_up() -> None:
     assert queue.drain() == 3 and [f.message.arbitration_id for f in published] == [0, 1, 2]
     queue.start()
     queue.put(frames[4])
-    queue.stop()
+    assert queue.stop() is True  # stopped within its timeout
     assert queue.counters.published >= 3
+
+
+def test_publish_queue_stop_says_when_a_publish_outlives_it() -> None:
+    import threading
+
+    inside, release = threading.Event(), threading.Event()
+
+    def stuck(_frame: ReceivedFrame) -> None:
+        inside.set()
+        release.wait(10.0)
+
+    queue = PublishQueue(stuck)
+    queue.start()
+    queue.put(ReceivedFrame(can.Message(arbitration_id=1), None))
+    assert inside.wait(10.0)
+    assert queue.stop(timeout_s=0.05) is False  # the node says so instead of destroying under it
+    release.set()
+    assert queue.stop() is True
 
 
 def test_publish_queue_survives_a_publish_that_raises() -> None:

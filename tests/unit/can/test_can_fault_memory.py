@@ -174,3 +174,23 @@ def test_engine_speed_implausible_against_the_locked_clutch() -> None:
     assert emulator.fault_memories[1].get(16705) is not None
     with pytest.raises(BridgeConfigError, match="unknown sensor 'oil_pressure'"):
         emulator.set_sensor_fault("oil_pressure", 0.0)
+
+
+def test_a_reading_for_a_given_state_is_that_state_as_the_sensors_read_it() -> None:
+    """The bridge's sim-time measuring blocks: the reading belongs to the state it is stamped with,
+    not to whatever the bus thread applied last (before the first update_state: all zeros)."""
+    from can_bridge import measuring_blocks as mb
+    from can_bridge.kwp2000 import parse_group_answer
+
+    emulator = EcuEmulator(lambda m: None)
+    state = PlantState(time_s=0.5, engine_speed_rad_s=850 * RPM, engine_running=True, coolant_temp_c=90.0)
+
+    def rpm(answer: bytes) -> float:
+        return mb.decode(*parse_group_answer(answer)[1][0])
+
+    assert rpm(emulator.kwp[0x01].read_group(1)) == 0.0  # the bus thread's view: no state yet
+    assert rpm(emulator.read_group(0x01, 1, state)) == pytest.approx(850, abs=10)
+    emulator.update_state(replace(state, engine_speed_rad_s=3000 * RPM))
+    assert rpm(emulator.read_group(0x01, 1, state)) == pytest.approx(850, abs=10)  # not the applied one
+    emulator.set_sensor_fault("engine_speed", 0.0)  # the ECU's sensor fails: its reading does too
+    assert rpm(emulator.read_group(0x01, 1, state)) == 0.0

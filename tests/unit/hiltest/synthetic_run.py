@@ -95,13 +95,18 @@ def make_run(
             counter = (counter + 1) % 16
             rows.append((f"{ts:.6f}", f"{100 + ts + 0.001:.6f}", bremse1.frame_id, 0, 8, data.hex()))
     write_csv(run_dir / "data" / "can_frames.csv", ["sim_s", "wall_s", "id", "extended", "dlc", "data"], rows)
-    diag = [("1.0", "101", "can_bridge: measuring blocks", 0, "ok", "001.1", "850")]
+    # arrived 0.4 s after their stamps (a lagging tap): the checks judge the stamps
+    diag = [("1.4", "101", "1.0", "can_bridge: measuring blocks", 0, "ok", "001.1", "850")]
     if dtc_at_s is not None:
-        diag.append((f"{dtc_at_s}", "0", "can_bridge: fault memory", 1, "1 DTC", "DTC 00283", "active"))
+        diag.append(
+            (f"{dtc_at_s + 0.4}", "0", f"{dtc_at_s}", "can_bridge: fault memory", 1, "1 DTC", "DTC 00283", "active")
+        )
     else:
-        diag.append(("1.0", "0", "can_bridge: fault memory", 0, "no DTC", "count", "0"))
+        diag.append(("1.4", "0", "1.0", "can_bridge: fault memory", 0, "no DTC", "count", "0"))
     write_csv(
-        run_dir / "data" / "diagnostics.csv", ["sim_s", "wall_s", "name", "level", "message", "key", "value"], diag
+        run_dir / "data" / "diagnostics.csv",
+        ["sim_s", "wall_s", "stamp_s", "name", "level", "message", "key", "value"],
+        diag,
     )
     children = [
         {

@@ -57,7 +57,9 @@ def run(tmp_path_factory):
         ),
         ("Motor_1.Engine_Speed matches /plant/state.engine_speed_rad_s * 10 within quantisation", "fail", None, None),
         ("measuring block 001.1 <= 900", "pass", 850.0, None),
-        ("measuring block 001.1 < 800", "fail", 850.0, 1.0),
+        ("measuring block 001.1 < 800", "fail", 850.0, 1.0),  # at its stamp, 1.0 s (the tap got it at 1.4 s)
+        ("measuring block 001.1 <= 900 from 0.9 s to 1.1 s", "pass", 850.0, None),  # judged at the stamp
+        ("measuring block 001.1 <= 900 from 1.3 s to 1.5 s", "error", None, None),  # not at the arrival
         ("measuring block 03-001.1 <= 900", "error", None, None),  # the run published no ABS (03) blocks
         ("DTC 00283 absent", "pass", 0.0, None),
         ("DTC 00283 present within 1 s after 6 s", "fail", None, 7.0),
