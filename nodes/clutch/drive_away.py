@@ -252,8 +252,11 @@ class DriveAwayLaw:
         if not self.params.control.lock_guard_boost or self.engine_map is None:
             return np.zeros(self.n, dtype=bool)
         boost = np.full(self.n, self.params.control.lock_guard_boost_speed_rad_s)
-        closed_nm = self.friction_scale * self.actuator.capacity_nm(np.zeros(self.n))
-        return self._engine_torque_for_pedal(pedal, boost) <= closed_nm
+        return self._engine_torque_for_pedal(pedal, boost) <= self._closed_capacity_nm()
+
+    def _closed_capacity_nm(self) -> FloatArray:
+        """What this clutch carries closed: the believed capacity at zero travel x the learnt friction."""
+        return self.friction_scale * self.actuator.capacity_nm(np.zeros(self.n))
 
     def _update_estimates(self, m: DriveAwayMeasurements) -> tuple[FloatArray, FloatArray]:
         """Pedal rate, filtered input speed/acceleration, M_K estimate; returns (raw, filtered) slip."""
@@ -607,6 +610,10 @@ class DriveAwayLaw:
         # at 0.57 of a full pedal down to the anti-stall speed)
         sagging = m.engine_speed_rad_s < c.stall_guard_speed_rad_s
         self.pedal_limit = np.where(sagging, 1.0, np.where(active, wanted, released))
+        if c.lock_capacity_guard:  # after lock-up no more engine torque than the closed clutch carries
+            cap = np.clip(self._pedal_for_torque(self._closed_capacity_nm(), m.engine_speed_rad_s), 0.0, 1.0)
+            guarding = self.locked & np.isin(self.phase, (ClutchPhase.LOCK_UP, ClutchPhase.CLOSED)) & ~sagging
+            self.pedal_limit = np.where(guarding, np.minimum(self.pedal_limit, cap), self.pedal_limit)
         self._applied_pedal = np.minimum(m.accelerator_pedal, self.pedal_limit)
 
     def _hand_over_governor(self, m: DriveAwayMeasurements, pedal_on: NDArray[np.bool_]) -> None:

@@ -69,6 +69,11 @@ clutch:
                                             # fading along the same raised cosine: a car that drags the engine
                                             # over idle after lock-up otherwise loses the idle governor's torque
                                             # within ~0.25 s, a step into the shuffle mode (robustness suite)
+    lock_capacity_guard: true               # after lock-up the limit stays under the pedal that gives the torque the
+                                            # closed clutch carries (believed capacity x learnt friction), as an AMT
+                                            # limits the engine to its clutch: a hot, weak clutch (mu0 x0.6) at 95 %
+                                            # pedal on 12 % slipped again as the torque rose with speed, the engine
+                                            # raced to 3,000 rpm and locked a second time (robustness suite)
     launch_speed_ceiling_rad_s: 366.5       # 3500 rpm: until lock-up the intervention holds the engine below it,
                                             # under the 3982 rpm maximum-power speed (ORNL map; an AMT launches a
                                             # diesel well below it). Found by the robustness suite: a weak clutch
