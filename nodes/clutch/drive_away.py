@@ -32,11 +32,14 @@ Control, in terms of the engine equation J_M·dω_M/dt = M_nap - M_K (seed 001):
   downhill: most of the 50-80 Nm of oscillation after it.
 * Idle-governor hand-over (``control.lock_torque_floor``, a torque-increase request as a TCU's or the
   ABS's engine drag-torque control makes): from lock-up the engine gets at least the pedal that gave
-  the torque it delivered at lock (believed map, at most the believed idle-governor authority), fading to
-  none along the same raised cosine. A weak pedal locks up just under idle, where the idle governor
-  gives most of the torque; a car that then drags the engine over idle (downhill, or a light car on the
-  flat) lost that torque within ~0.25 s, a step into the shuffle mode: 80-170 Nm of oscillation under
-  either law at 15-35 % pedal (robustness suite). The floor lets the torque go over two shuffle periods.
+  the torque it delivered at lock (believed map, at most the believed idle-governor authority). A weak
+  pedal locks up just under idle, where the idle governor gives most of the torque; a car that then
+  drags the engine over idle (downhill, or a light car on the flat) lost that torque within ~0.25 s, a
+  step into the shuffle mode: 80-170 Nm of oscillation under either law at 15-35 % pedal (robustness
+  suite). The floor's excess over the pedal the engine would get fades along a raised cosine whose
+  steepest rate is ``lock_floor_fade_rate_per_s``: a large excess slowly, a small one fast. (Fading the
+  floor itself to none over the hand-back's 0.75 s ended its excess mid-cosine, at its steepest: a kink
+  that rang at 77-92 Nm on six 35 % launches on the flat and downhill.)
 * Kiss point learnt in the engagement (per element): the belief may be off by the facing wear the
   long-term estimator (``touch_point.py``) has not seen yet, or a clutch just fitted. While OPEN
   or approaching, the first travel at which the M_K estimate stays above the threshold for
@@ -166,6 +169,7 @@ class DriveAwayLaw:
         self.pedal_floor = np.zeros(n)  # idle-governor hand-over: the engine sees at least this
         self._floor_from = np.zeros(n)  # the floor at lock-up
         self._floor_elapsed_s = np.full(n, np.inf)  # time since lock-up (inf: none to hand over)
+        self._floor_fade_s = np.ones(n)  # how long its excess takes to fade
         self._just_locked = np.zeros(n, dtype=bool)
         self._prev: DriveAwayMeasurements | None = None
         # kiss point of this engagement (module docstring): the belief until the engine feels the clutch
@@ -617,12 +621,13 @@ class DriveAwayLaw:
         self._applied_pedal = np.minimum(m.accelerator_pedal, self.pedal_limit)
 
     def _hand_over_governor(self, m: DriveAwayMeasurements, pedal_on: NDArray[np.bool_]) -> None:
-        """The pedal floor after lock-up (module docstring): set at the lock, then a raised cosine to 0;
-        none once the driver lifts off or the clutch opens."""
+        """The pedal floor after lock-up (module docstring): set at the lock, then its excess over the
+        engine's pedal along a raised cosine to none; none once the driver lifts off or the clutch opens."""
         c = self.params.control
         if not c.lock_torque_floor or self.engine_map is None:
             return
         just_locked = self._just_locked
+        base = np.minimum(m.accelerator_pedal, self.pedal_limit)  # what the engine gets without the floor
         if just_locked.any():
             delivered = np.clip(
                 self._pedal_for_torque(m.engine_torque_nm, m.engine_speed_rad_s),
@@ -631,9 +636,13 @@ class DriveAwayLaw:
             )
             self._floor_from = np.where(just_locked, delivered, self._floor_from)
             self._floor_elapsed_s = np.where(just_locked, 0.0, self._floor_elapsed_s)
-        progress = np.clip(self._floor_elapsed_s / c.intervention_release_time_s, 0.0, 1.0)
+            # a raised cosine of height h over T is steepest at pi·h / (2·T)
+            fade_s = np.maximum(np.pi * np.maximum(delivered - base, 0.0) / (2.0 * c.lock_floor_fade_rate_per_s), 1e-3)
+            self._floor_fade_s = np.where(just_locked, fade_s, self._floor_fade_s)
+        progress = np.clip(self._floor_elapsed_s / self._floor_fade_s, 0.0, 1.0)
         holding = pedal_on & np.isin(self.phase, (ClutchPhase.LOCK_UP, ClutchPhase.CLOSED)) & (progress < 1.0)
-        self.pedal_floor = np.where(holding, self._floor_from * 0.5 * (1.0 + np.cos(np.pi * progress)), 0.0)
+        excess = np.maximum(self._floor_from - base, 0.0)
+        self.pedal_floor = np.where(holding, base + excess * 0.5 * (1.0 + np.cos(np.pi * progress)), 0.0)
         self._floor_elapsed_s += c.control_period_s
         self._applied_pedal = engine_pedal(m.accelerator_pedal, self.pedal_limit, self.pedal_floor)
 

@@ -102,6 +102,7 @@ class ControlParams:
     intervention_torque_margin_nm: float = field(metadata=rng(0.0, 100.0))
     intervention_release_time_s: float = field(metadata=rng(0.01, 5.0))  # hand-back to the driver's pedal
     lock_torque_floor: bool  # after lock-up: the engine's torque at lock as a fading floor (idle-governor hand-over)
+    lock_floor_fade_rate_per_s: float = field(metadata=rng(0.05, 20.0))  # the floor's excess fades this fast at most
     lock_capacity_guard: bool  # after lock-up: the engine's torque at most the closed clutch's (learnt friction)
     launch_speed_ceiling_rad_s: float = field(metadata=rng(150.0, 480.0))  # engine speed the launch may not exceed
     # lock-up time guard: a drive-away whose lock-up is predicted later than the goal moves its speed target

@@ -69,6 +69,10 @@ clutch:
                                             # fading along the same raised cosine: a car that drags the engine
                                             # over idle after lock-up otherwise loses the idle governor's torque
                                             # within ~0.25 s, a step into the shuffle mode (robustness suite)
+    lock_floor_fade_rate_per_s: 0.5         # the floor's excess over the engine's pedal fades along a raised cosine
+                                            # this steep at most (pedal /s): a large excess slowly, a small one fast
+                                            # (the first value tried, from two cases of the suite; fading the floor
+                                            # itself over 0.75 s left six 35 % launches ringing at 77-92 Nm)
     lock_capacity_guard: true               # after lock-up the limit stays under the pedal that gives the torque the
                                             # closed clutch carries (believed capacity x learnt friction), as an AMT
                                             # limits the engine to its clutch: a hot, weak clutch (mu0 x0.6) at 95 %

@@ -1,8 +1,8 @@
 """Idle-governor hand-over after lock-up: a weak pedal locks up just under idle, where the idle governor
 gives most of the engine's torque; a car that then drags the engine over idle (downhill) lost it within
 ~0.25 s and rang the drive shafts under either clutch law (robustness suite, 15-35 % pedal). The clutch
-now asks for the torque the engine gave at lock-up as a pedal floor, fading along the hand-back's raised
-cosine. Shown against the same cars without it, and the floor's bounds on the controller's output."""
+now asks for the torque the engine gave at lock-up as a pedal floor, its excess fading along a raised
+cosine no steeper than ``lock_floor_fade_rate_per_s``. Shown against the same cars without it, and the floor's bounds on the controller's output."""
 
 from __future__ import annotations
 
@@ -48,18 +48,23 @@ def _drive_away(pedal) -> tuple[list, int]:
     return trace.outputs, lock
 
 
-def test_the_floor_starts_at_the_torque_given_at_lock_up_and_fades_within_the_hand_back_time() -> None:
+def test_the_floor_starts_at_the_torque_given_at_lock_up_and_its_excess_fades_no_faster_than_the_rate() -> None:
     c = PARAMS.control
     outputs, lock = _drive_away(lambda t: min(0.15, 0.5 * t))
     floor = np.array([o.accelerator_pedal_floor for o in outputs])
+    limit = np.array([o.accelerator_pedal_limit for o in outputs])
     assert not floor[:lock].any()  # nothing before lock-up: the launch intervention only limits
     start = lock + int(np.argmax(floor[lock:] > 0.0))
     assert start <= lock + 1 and 0.15 < floor[start] <= PARAMS.engine_adaptation.governor_max_pedal
-    fading = floor[start:]
-    assert all(b <= a for a, b in zip(fading, fading[1:]))
-    samples = int(round(c.intervention_release_time_s / c.control_period_s))
-    assert fading[samples] == 0.0 and not fading[samples:].any()
-    assert all(o.engine_intervention for o in outputs[start : start + samples])
+    held = int(np.count_nonzero(floor[start:]))
+    assert held > 1 and not floor[start + held :].any()  # one stretch, then none
+    fading, base = floor[start : start + held], np.minimum(0.15, limit[start : start + held])
+    assert (fading >= base - 1e-12).all()  # it only ever raises what the engine gets
+    steepest_per_s = float(np.max(-np.diff(fading))) / c.control_period_s
+    assert 0.5 * c.lock_floor_fade_rate_per_s < steepest_per_s <= 1.01 * c.lock_floor_fade_rate_per_s, steepest_per_s
+    excess = floor[start] - base[0]  # a raised cosine of that height at that steepest rate
+    assert held * c.control_period_s <= np.pi * excess / (2 * c.lock_floor_fade_rate_per_s) + c.control_period_s
+    assert all(o.engine_intervention for o in outputs[start : start + held])
     assert not outputs[-1].engine_intervention
 
 
