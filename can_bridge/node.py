@@ -148,7 +148,7 @@ class CanBridgeNode(Node):
         lockstep plant starts stepping once its readers are matched, and a reader that matched
         before its process spun lost the first seconds of states (CI: no measuring block before
         1.5-5.8 s of sim time). COMMAND_QOS's 50 deep queue keeps the broadcast at most 0.5 s behind."""
-        self.destroy_timer(self._subscribe_timer)
+        self._subscribe_timer.cancel()  # once (destroyed with the node, not inside its own callback)
         self.create_subscription(PlantStateMsg, "plant/state", self._on_state, COMMAND_QOS)
 
     def _on_inject(self, request: InjectFault.Request, response: InjectFault.Response) -> InjectFault.Response:

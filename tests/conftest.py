@@ -66,6 +66,7 @@ class ProcessGroup:
         self.domain = domain
         self.tmp_path = tmp_path
         self.procs: list[tuple[str, subprocess.Popen, Path]] = []
+        self.members: set[int] = set()  # PIDs in another process's group: signalled by PID, not group
         self.env = dict(
             os.environ,
             ROS_DOMAIN_ID=str(domain),
@@ -92,6 +93,8 @@ class ProcessGroup:
         )
         handle.close()
         self.procs.append((name, proc, log))
+        if process_group is not None and process_group != 0:
+            self.members.add(proc.pid)
         return proc
 
     def node(self, name: str, module: str, params: dict[str, object] | None = None) -> subprocess.Popen:
@@ -122,8 +125,8 @@ class ProcessGroup:
         for sig, wait_s in ((signal.SIGINT, 5.0), (signal.SIGTERM, 3.0), (signal.SIGKILL, 2.0)):
             alive = [p for _, p, _ in self.procs if p.poll() is None]
             for proc in alive:
-                try:
-                    os.killpg(proc.pid, sig)
+                try:  # a member of a leader's group that outlived its leader is no group of its own
+                    os.kill(proc.pid, sig) if proc.pid in self.members else os.killpg(proc.pid, sig)
                 except ProcessLookupError:
                     pass
             deadline = time.monotonic() + wait_s

@@ -90,14 +90,27 @@ class LeanExecutor(Executor):
         self._stack = stack
 
     def _release(self) -> None:
+        """Leave the handles and forget the entities: a callback held here keeps its node alive, and a
+        node that outlives rclpy's shutdown is destroyed by the interpreter's exit (ros_main._end)."""
         if self._stack is not None:
             self._stack.close()
             self._stack = None
         self._wait_set = None
+        self._subs, self._timers, self._clients, self._services, self._node_guards, self._waitables = (
+            [],
+            [],
+            [],
+            [],
+            [],
+            [],
+        )
+        self._by_pointer = {}
+        self._guard_handles = []
 
     def shutdown(self, timeout_sec: float | None = None) -> bool:
         done = super().shutdown(timeout_sec)
         self._release()
+        self._pending = []
         return done
 
     # --- one wait, then every ready callback ---------------------------------------------------

@@ -94,9 +94,10 @@ def run_nodes(specs: Sequence[NodeSpec], args: list[str] | None = None) -> None:
         executor = make_executor()
         for spec in specs:
             building = spec.name
-            node = spec.factory()
-            nodes.append((spec, node))
-            executor.add_node(node)
+            # no local name for the node: one left in this frame outlived the clean-up's collection and
+            # was destroyed by the interpreter's exit, after rclpy.try_shutdown (see _end)
+            nodes.append((spec, spec.factory()))
+            executor.add_node(nodes[-1][1])
         building = ""
         executor.spin()
     except NodeFinished as done:
@@ -118,11 +119,19 @@ def run_nodes(specs: Sequence[NodeSpec], args: list[str] | None = None) -> None:
             code = 1
     finally:
         cleaning_up()  # a second Ctrl-C (the launcher's, after the terminal's) is ignored now
+        # a clean-up that hangs ends the process after CLEANUP_LIMIT_S with every thread's stack in its
+        # log and exit 1 (faulthandler's own thread: it needs no GIL). Seen here about once in 35
+        # Ctrl-Cs: rclpy's destroy_node spinning in native code with the GIL held, signals ignored.
+        faulthandler.dump_traceback_later(CLEANUP_LIMIT_S, exit=True)
         _end(executor, nodes)
+        faulthandler.cancel_dump_traceback_later()
         exiting()
     sys.exit(code)
 
 
+CLEANUP_LIMIT_S = (
+    60.0  # the flush, each on_exit (the monitor writes its summary and MCAP, the CAN bridge joins threads)
+)
 FLUSH_S = 2.0  # at the end, how long a process waits (in all) for its readers to acknowledge what it sent
 
 
@@ -154,6 +163,7 @@ def _end(executor: Any, nodes: list[tuple[Any, Any]]) -> None:
         if spec.on_exit is not None:
             spec.on_exit(node)
         node.destroy_node()
+    node = None  # the loop's name would keep the last node alive past the collection below
     nodes.clear()
     gc.collect()  # a node whose constructor raised (a reference cycle) goes while rcl is up
     rclpy.try_shutdown()
