@@ -37,7 +37,7 @@ def _oscillation_p2p_nm(floor: bool) -> np.ndarray:
 
 def test_the_floor_takes_the_governor_step_out_of_the_shuffle_mode() -> None:
     with_floor, without = _oscillation_p2p_nm(True), _oscillation_p2p_nm(False)
-    assert (with_floor < 0.7 * without).all(), (with_floor, without)  # measured: 94 vs 149, 55 vs 150 Nm
+    assert (with_floor < 0.7 * without).all(), (with_floor, without)  # measured: 74 vs 149, 52 vs 150 Nm
 
 
 def _drive_away(pedal) -> tuple[list, int]:
