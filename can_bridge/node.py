@@ -145,9 +145,9 @@ class CanBridgeNode(Node):
 
     def _subscribe_when_spinning(self) -> None:
         """plant/state is subscribed from the executor's first callback, not in the constructor: a
-        lockstep plant starts stepping once its readers are matched, and a reader that matched
-        before its process spun lost the first seconds of states (CI: no measuring block before
-        1.5-5.8 s of sim time). COMMAND_QOS's 50 deep queue keeps the broadcast at most 0.5 s behind."""
+        lockstep plant starts stepping once its readers are matched, so it cannot run ahead of a
+        bridge that has not spun yet (its measuring blocks follow sim time; states queued beyond
+        COMMAND_QOS's 50, which keeps the broadcast at most 0.5 s behind, would be lost)."""
         self._subscribe_timer.cancel()  # once (destroyed with the node, not inside its own callback)
         self.create_subscription(PlantStateMsg, "plant/state", self._on_state, COMMAND_QOS)
 

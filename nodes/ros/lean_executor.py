@@ -96,14 +96,8 @@ class LeanExecutor(Executor):
             self._stack.close()
             self._stack = None
         self._wait_set = None
-        self._subs, self._timers, self._clients, self._services, self._node_guards, self._waitables = (
-            [],
-            [],
-            [],
-            [],
-            [],
-            [],
-        )
+        self._subs, self._timers, self._clients, self._services = [], [], [], []
+        self._node_guards, self._waitables = [], []
         self._by_pointer = {}
         self._guard_handles = []
 

@@ -8,8 +8,8 @@ from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPo
 # CAN bridge's sim-time diagnostics): 1000 deep, 10 s of plant states at 100 Hz, held by DDS for them.
 RECORD_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 # /diagnostics from the graph's nodes: kept for a reader that matches late (DDS discovery of one
-# publisher-reader pair can take seconds at start-up: the HIL tap lost the CAN bridge's first 3 s
-# of measuring blocks in a CI run). Transient local offers, so every default reader still matches.
+# publisher-reader pair can take seconds at start-up: the HIL tap lost the CAN bridge's first 2-4 s
+# of measuring blocks in runs here). Transient local offers, so every default reader still matches.
 DIAGNOSTICS_QOS = QoSProfile(
     depth=100,
     reliability=ReliabilityPolicy.RELIABLE,
