@@ -154,14 +154,17 @@ def _flush(nodes: list[tuple[Any, Any]], budget_s: float = FLUSH_S) -> None:
 
 
 def _end(executor: Any, nodes: list[tuple[Any, Any]]) -> None:
-    """Executor, the readers' acknowledgements, then each node (its on_exit, then destroy_node),
-    then a collection, then the context."""
+    """Executor, each node's on_exit, the readers' acknowledgements, then each node's destroy_node,
+    then a collection, then the context. on_exit first: rclpy's wait_for_all_acked holds the GIL,
+    and the CAN bridge's bus thread, still broadcasting, went silent for the flush's 2 s and then
+    sent once more (a HIL check counted that as a timeout of every frame)."""
     if executor is not None:
         executor.shutdown()  # releases the handles the lean executor holds for its wait set
-    _flush(nodes)
     for spec, node in reversed(nodes):
         if spec.on_exit is not None:
             spec.on_exit(node)
+    _flush(nodes)
+    for _, node in reversed(nodes):
         node.destroy_node()
     node = None  # the loop's name would keep the last node alive past the collection below
     nodes.clear()
